@@ -20,6 +20,8 @@ include(cmake/warnings.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(control)
+add_subdirectory(drivers)
+add_subdirectory(firmware)
 
 if(NOT CMAKE_CROSSCOMPILING)
   option(PHALANX_SANITIZE "Build with ASan+UBSan" OFF)
@@ -38,4 +40,31 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(board/sim)
   add_subdirectory(host_tools)
   add_subdirectory(tests)
+else()
+  # Cross build: one board per build tree (PHALANX_BOARD, set by the preset),
+  # one core (PHALANX_CPU, read by toolchain/arm-none-eabi.cmake).
+  set(PHALANX_BOARD "qemu_m4" CACHE STRING "Board of this cross build: qemu_m4, qemu_m3 or finger_g474")
+  set_property(CACHE PHALANX_BOARD PROPERTY STRINGS qemu_m4 qemu_m3 finger_g474)
+  enable_testing()
+  include(cmake/phalanx_target.cmake)
+  # __FILE__ (fault and assert reports) relative to the tree: shorter images.
+  add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+
+  if(PHALANX_BOARD MATCHES "^qemu_")
+    add_subdirectory(board/qemu_common)
+    add_subdirectory(board/${PHALANX_BOARD})
+    add_subdirectory(tests/target)
+  elseif(PHALANX_BOARD STREQUAL "finger_g474")
+    # Written by the board's engineer; until it exists this build is empty.
+    if(EXISTS ${PROJECT_SOURCE_DIR}/board/finger_g474/CMakeLists.txt)
+      add_subdirectory(board/finger_g474)
+    else()
+      message(WARNING "board/finger_g474 does not exist yet: the finger build has no image")
+    endif()
+  else()
+    message(FATAL_ERROR "PHALANX_BOARD='${PHALANX_BOARD}' is not a board")
+  endif()
+
+  # Every executable of the build gets the link (no heap) and size checks.
+  phalanx_check_all_images()
 endif()

@@ -1,0 +1,26 @@
+# Host tools: the `phalanx` CLI and the libraries behind it (host only).
+find_package(Threads REQUIRED)
+
+# The SPEC §5 experiment: run specs, metrics, findings, report, orchestration,
+# and (when the simulated finger is built) the closed-loop runner.
+add_library(phalanx_experiment STATIC
+  experiment/run_spec.cpp
+  experiment/metrics.cpp
+  experiment/findings.cpp
+  experiment/report.cpp
+  experiment/experiment.cpp)
+target_include_directories(phalanx_experiment PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(phalanx_experiment
+  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen phalanx::control Threads::Threads
+  PRIVATE phalanx_warnings)
+if(TARGET phalanx_sim AND TARGET phalanx_paramfile
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/experiment/closed_loop.cpp)
+  target_sources(phalanx_experiment PRIVATE experiment/closed_loop.cpp)
+  target_link_libraries(phalanx_experiment PUBLIC phalanx_sim phalanx_paramfile)
+  target_compile_definitions(phalanx_experiment PUBLIC PHALANX_HAVE_SIM=1)
+endif()
+
+# The command-line tool: build/<preset>/host_tools/phalanx
+add_executable(phalanx phalanx/main.cpp)
+set_target_properties(phalanx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(phalanx PRIVATE phalanx_experiment CLI11::CLI11 phalanx_warnings)

@@ -9,6 +9,15 @@
 //
 // Conversions are explicit in both directions (no silent float in a fixed
 // build); raw access only through raw()/from_raw(). Everything is constexpr.
+//
+// Conversion rules (all saturating, none is undefined behaviour):
+//   floating -> Fixed : round to nearest (ties away from zero), correct for every
+//                       float/double input; NaN -> 0, +inf -> max(), -inf -> lowest().
+//   integer  -> Fixed : exact when in range, else max()/lowest().
+//   Fixed -> floating : raw / 2^F, one rounding (exact for double).
+// Division by zero: x/0 = max() for x > 0, lowest() for x < 0, 0 for x == 0.
+// Error bounds (vs. exact arithmetic on the represented values, before
+// saturation): + - exact; * <= 0.5 LSB; / < 1 LSB; from_ratio, mul_add <= 0.5 LSB.
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -18,6 +27,8 @@ namespace phalanx::fixed {
 template <int FracBits>
 class Fixed {
   static_assert(FracBits >= 1 && FracBits <= 30, "Fixed<F>: F must leave a sign bit and one integer bit");
+  static_assert(sizeof(std::int64_t) == 2 * sizeof(std::int32_t), "Fixed<F>: the intermediate must hold a full product");
+  static_assert((std::int64_t{-3} >> 1) == -2, "Fixed<F>: needs an arithmetic right shift (C++20 guarantees it)");
 
  public:
   using raw_type = std::int32_t;
@@ -32,8 +43,10 @@ class Fixed {
   constexpr explicit Fixed(F value) : raw_(from_floating(value)) {}
 
   template <typename I>
-    requires std::is_integral_v<I>
+    requires(std::is_integral_v<I> && !std::is_same_v<I, bool>)
   constexpr explicit Fixed(I value) : raw_(from_integer(value)) {}
+  /// Q16(flag) is almost always a slip; say what you mean: flag ? Q16(1) : Q16(0).
+  explicit Fixed(bool) = delete;
 
   [[nodiscard]] static constexpr Fixed from_raw(raw_type raw) {
     Fixed f;
@@ -65,11 +78,8 @@ class Fixed {
   [[nodiscard]] friend constexpr Fixed operator-(Fixed a) { return from_raw(saturate(-wide_type{a.raw_})); }
   [[nodiscard]] friend constexpr Fixed operator+(Fixed a) { return a; }
   [[nodiscard]] friend constexpr Fixed operator*(Fixed a, Fixed b) {
-    const wide_type p = wide_type{a.raw_} * wide_type{b.raw_};
     // Round to nearest, ties away from zero: symmetric for +x and -x.
-    constexpr wide_type half = wide_type{1} << (FracBits - 1);
-    const wide_type r = p >= 0 ? (p + half) >> FracBits : -((-p + half) >> FracBits);
-    return from_raw(saturate(r));
+    return from_raw(saturate(round_shift(wide_type{a.raw_} * wide_type{b.raw_})));
   }
   [[nodiscard]] friend constexpr Fixed operator/(Fixed a, Fixed b) {
     if (b.raw_ == 0) {
@@ -79,6 +89,23 @@ class Fixed {
     }
     const wide_type n = wide_type{a.raw_} * wide_type{one_raw};
     return from_raw(saturate(n / wide_type{b.raw_}));
+  }
+  /// a * b + c with one rounding (to nearest, ties away from zero) and one
+  /// saturation: the building block of dot products and filters. <= 0.5 LSB.
+  [[nodiscard]] friend constexpr Fixed mul_add(Fixed a, Fixed b, Fixed c) {
+    const wide_type p = wide_type{a.raw_} * wide_type{b.raw_} + wide_type{c.raw_} * wide_type{one_raw};
+    return from_raw(saturate(round_shift(p)));
+  }
+  /// num / den rounded to nearest (ties away from zero), saturating; den == 0
+  /// follows the division-by-zero rule. For constants: Q16::from_ratio(1, 3).
+  [[nodiscard]] static constexpr Fixed from_ratio(std::int32_t num, std::int32_t den) {
+    if (den == 0) return num > 0 ? max() : (num < 0 ? lowest() : Fixed{});
+    using U = std::uint64_t;
+    const U n = num < 0 ? U{0} - static_cast<U>(wide_type{num}) : static_cast<U>(num);
+    const U d = den < 0 ? U{0} - static_cast<U>(wide_type{den}) : static_cast<U>(den);
+    const U q = ((n << (FracBits + 1)) + d) / (2 * d);  // |num| * 2^(F+1) <= 2^62: no overflow
+    const wide_type m = static_cast<wide_type>(q);
+    return from_raw(saturate((num < 0) != (den < 0) ? -m : m));
   }
   constexpr Fixed& operator+=(Fixed b) { return *this = *this + b; }
   constexpr Fixed& operator-=(Fixed b) { return *this = *this - b; }
@@ -94,16 +121,27 @@ class Fixed {
     constexpr wide_type lo = std::numeric_limits<raw_type>::min();
     return static_cast<raw_type>(v > hi ? hi : (v < lo ? lo : v));
   }
+  /// p / 2^F rounded to nearest, ties away from zero. |p| <= 2^62 + 2^61.
+  static constexpr wide_type round_shift(wide_type p) {
+    constexpr wide_type half = wide_type{1} << (FracBits - 1);
+    return p >= 0 ? (p + half) >> FracBits : -((-p + half) >> FracBits);
+  }
   template <typename F>
   static constexpr raw_type from_floating(F value) {
     if (!(value == value)) return 0;  // NaN maps to zero, not to an arbitrary raw value
-    const F scaled = value * static_cast<F>(one_raw);
-    constexpr F hi = static_cast<F>(std::numeric_limits<raw_type>::max());
-    constexpr F lo = static_cast<F>(std::numeric_limits<raw_type>::min());
+    const F scaled = value * static_cast<F>(one_raw);  // exact: a power of two (or +-inf)
+    // 2^31 and -2^31 are exact in every floating type, INT32_MAX is not in float.
+    constexpr F hi = F(2147483648.0);
+    constexpr F lo = -hi;
     if (scaled >= hi) return std::numeric_limits<raw_type>::max();
     if (scaled <= lo) return std::numeric_limits<raw_type>::min();
-    const F rounded = scaled >= F(0) ? scaled + F(0.5) : scaled - F(0.5);
-    return saturate(static_cast<wide_type>(rounded));
+    // Round without adding 0.5 in floating point: scaled + 0.5 is itself
+    // rounded (in float, 2^23 + 1 + 0.5 becomes 2^23 + 2). Truncate, then
+    // look at the exact remainder (scaled - trunc(scaled) is exact in binary FP).
+    const wide_type t = static_cast<wide_type>(scaled);  // toward zero, |t| <= 2^31
+    const F rest = scaled - static_cast<F>(t);
+    const wide_type r = rest >= F(0.5) ? t + 1 : (rest <= F(-0.5) ? t - 1 : t);
+    return saturate(r);
   }
   template <typename I>
   static constexpr raw_type from_integer(I value) {
@@ -112,7 +150,7 @@ class Fixed {
       if (static_cast<wide_type>(value) < -limit - 1) return std::numeric_limits<raw_type>::min();
       if (static_cast<wide_type>(value) > limit) return std::numeric_limits<raw_type>::max();
     } else {
-      if (value > static_cast<std::make_unsigned_t<wide_type>>(limit)) return std::numeric_limits<raw_type>::max();
+      if (static_cast<std::uint64_t>(value) > static_cast<std::uint64_t>(limit)) return std::numeric_limits<raw_type>::max();
     }
     return static_cast<raw_type>(static_cast<wide_type>(value) * wide_type{one_raw});
   }

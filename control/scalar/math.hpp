@@ -13,6 +13,8 @@ inline float abs(float x) { return std::fabs(x); }
 inline float sqrt(float x) { return std::sqrt(x); }
 inline float exp(float x) { return std::exp(x); }
 inline float tanh(float x) { return std::tanh(x); }
+/// a * b + c; for Fixed<F> the overload in fixed_math.hpp rounds once.
+inline float mul_add(float a, float b, float c) { return a * b + c; }
 
 template <typename T>
 constexpr T min(T a, T b) { return b < a ? b : a; }

@@ -1,0 +1,94 @@
+#pragma once
+// The finger board as the application sees it: its drivers, brought up by
+// init_board(), and the fixed-rate loop that drives an application.
+//
+// Execution model (documented split of issue 3):
+//   TIM6 update interrupt, NVIC priority 0 (highest), at loop_hz (1 kHz
+//     default, 10 kHz possible): App::sample() reads the sensors only
+//     (encoders, latest ADC sequence), then pends PendSV. Short and bounded.
+//   PendSV, priority 15 (lowest exception): App::control() runs the control
+//     math and writes the PWM duties. Preempted by the next sample if it
+//     overruns (counted in LoopStats::overruns).
+//   Thread mode: App::background() in a loop: CAN, parameter store; it kicks
+//     the IWDG only when the control step counter has advanced, so a stuck
+//     control path or a stuck background both end in a watchdog reset.
+//
+// Seam for the firmware: any type with these three member functions
+//   void sample(FingerBoard&);  void control(FingerBoard&);  void background(FingerBoard&);
+// is run by run_finger(app, board) -- a template, no virtual call per cycle.
+#include <array>
+#include <cstdint>
+
+#include "board/finger_g474/clock.hpp"
+#include "drivers/adc/injected_adc.hpp"
+#include "drivers/can/fdcan.hpp"
+#include "drivers/encoder/timer_encoder.hpp"
+#include "drivers/flash/stm32g4_flash.hpp"
+#include "drivers/pwm/advanced_timer_pwm.hpp"
+#include "drivers/watchdog/iwdg.hpp"
+
+namespace phalanx::board::g474 {
+
+struct BoardConfig {
+  std::uint32_t loop_hz = 1000;
+  drivers::pwm::PwmConfig pwm{};
+  drivers::encoder::EncoderConfig encoder{};
+  drivers::fdcan::FdcanConfig can{};
+  std::uint32_t watchdog_ms = 50;  // > the longest flash page erase in the background
+  std::size_t param_first_page = 252;  // physical page (dual bank): 0x0807'E000
+  std::size_t param_pages = 4;
+};
+
+struct LoopStats {
+  volatile std::uint32_t samples = 0;
+  volatile std::uint32_t control_steps = 0;
+  volatile std::uint32_t overruns = 0;       // sample arrived while control still pending/running
+  volatile std::uint32_t last_control_cycles = 0;  // DWT cycles of the last control step
+};
+
+struct FingerBoard {
+  std::array<drivers::pwm::AdvancedTimerPwm*, 3> pwm{};       // TIM1, TIM8, TIM20
+  std::array<drivers::encoder::TimerEncoder*, 3> encoder{};   // TIM2, TIM3, TIM4
+  drivers::adc::InjectedAdc* adc = nullptr;                   // ADC1: 3 torque + temperature
+  drivers::fdcan::Fdcan* can = nullptr;                       // FDCAN1
+  drivers::g4flash::Stm32g4Flash<>* param_flash = nullptr;    // bank 2 window, FlashDevice
+  drivers::watchdog::Iwdg<>* watchdog = nullptr;
+  ClockStatus clock = ClockStatus::failed;
+  bool reset_by_watchdog = false;
+  bool can_ok = false;
+  bool adc_ok = false;
+  LoopStats stats{};
+};
+
+/// Clocks, pins, every driver; PWM outputs off (MOE = 0). The watchdog is
+/// not started here (run_finger() starts it).
+FingerBoard& init_board(const BoardConfig& config = {});
+
+/// Every PWM output to the safe state.
+void all_outputs_off(FingerBoard& b);
+
+namespace detail {
+using Hook = void (*)(void* app, FingerBoard& board);
+void install_hooks(void* app, Hook sample, Hook control);
+void start_loop(std::uint32_t loop_hz);
+}  // namespace detail
+
+template <class App>
+[[noreturn]] void run_finger(App& app, FingerBoard& b, const BoardConfig& config = {}) {
+  detail::install_hooks(
+      &app, [](void* a, FingerBoard& fb) { static_cast<App*>(a)->sample(fb); },
+      [](void* a, FingerBoard& fb) { static_cast<App*>(a)->control(fb); });
+  (void)b.watchdog->start(config.watchdog_ms);
+  detail::start_loop(config.loop_hz);
+  std::uint32_t last_kicked = b.stats.control_steps;
+  for (;;) {
+    app.background(b);
+    const std::uint32_t steps = b.stats.control_steps;
+    if (steps != last_kicked) {
+      b.watchdog->kick();
+      last_kicked = steps;
+    }
+  }
+}
+
+}  // namespace phalanx::board::g474

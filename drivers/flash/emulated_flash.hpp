@@ -1,0 +1,96 @@
+#pragma once
+// RAM-backed FlashDevice for host tests and the host simulation, with power
+// cut injection.
+//
+//   EmulatedFlash f(2048, 8);           // 8 pages of 2 KiB, erased
+//   f.arm_power_cut(5, tear);           // ops 0..4 complete, op 5 is torn
+//   ... run a store: op 5 returns power_lost, and so does everything after it
+//   f.reboot();                         // power back, cells kept, cut disarmed
+//
+// An "operation" is one erase() or one program() call that passed its
+// argument checks. The torn operation leaves:
+//  - program: the first k double words written, optionally the (k+1)-th
+//    partially programmed (a random subset of the bits it would clear is
+//    cleared: NOR programming only ever turns 1 into 0), the rest untouched;
+//  - erase: the page untouched, completely erased, or garbage (each bit that
+//    was 0 randomly set back to 1, as an interrupted erase does; or, with
+//    EraseEffect::random_bytes, arbitrary bytes).
+// With TearMode::random the prefix and the effect are drawn from the seeded
+// generator; with TearMode::chosen they are taken from the Tear.
+//
+// Host only (std::vector, <random>); not part of any firmware image.
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "drivers/flash/flash_device.hpp"
+
+namespace phalanx::drivers {
+
+enum class TearMode : std::uint8_t { random, chosen };
+enum class EraseEffect : std::uint8_t { untouched, complete, bits_set, random_bytes };
+
+struct Tear {
+  TearMode mode = TearMode::random;
+  // chosen, program: double words fully written before the cut (clamped to
+  // the length of the operation), and whether the next one is half-written.
+  std::size_t program_dwords = 0;
+  bool partial_dword = true;
+  // chosen, erase:
+  EraseEffect erase = EraseEffect::bits_set;
+};
+
+class EmulatedFlash final : public FlashDevice {
+ public:
+  EmulatedFlash(std::size_t page_size, std::size_t page_count, std::uint32_t seed = 1);
+  EmulatedFlash(const EmulatedFlash&) = default;
+  EmulatedFlash& operator=(const EmulatedFlash&) = default;
+  ~EmulatedFlash() = default;
+
+  [[nodiscard]] std::size_t page_size() const override { return page_size_; }
+  [[nodiscard]] std::size_t page_count() const override { return page_count_; }
+  [[nodiscard]] FlashStatus erase(std::size_t page) override;
+  [[nodiscard]] FlashStatus program(std::size_t addr, const std::uint8_t* data, std::size_t len) override;
+  [[nodiscard]] FlashStatus read(std::size_t addr, std::uint8_t* out, std::size_t len) override;
+
+  /// The next `ops_before_cut` operations complete; the one after is torn and
+  /// the power is then off (every later call returns power_lost).
+  void arm_power_cut(std::size_t ops_before_cut, Tear tear = {});
+  void disarm_power_cut() { cut_armed_ = false; }
+  /// Power back on: cells are kept, the cut is disarmed, op counter restarts.
+  void reboot();
+  /// Cut the power now (no operation torn).
+  void power_off() { powered_ = false; }
+
+  [[nodiscard]] bool powered() const { return powered_; }
+  /// Operations since construction or the last reboot (torn one included).
+  [[nodiscard]] std::size_t op_count() const { return ops_; }
+  [[nodiscard]] std::size_t erase_count(std::size_t page) const { return erase_counts_.at(page); }
+  void reseed(std::uint32_t seed) { rng_.seed(seed); }
+
+  /// Direct cell access for tests (no power, alignment or erase rules).
+  [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return cells_; }
+  void poke(std::size_t addr, std::uint8_t value) { cells_.at(addr) = value; }
+  void flip_bits(std::size_t addr, std::uint8_t mask) { cells_.at(addr) ^= mask; }
+
+ private:
+  /// Counts the operation; true if this one is the torn one.
+  bool begin_op();
+  void tear_program(std::size_t addr, const std::uint8_t* data, std::size_t len);
+  void tear_erase(std::size_t page);
+  std::uint8_t random_byte() { return static_cast<std::uint8_t>(rng_() & 0xFFU); }
+
+  std::size_t page_size_;
+  std::size_t page_count_;
+  std::vector<std::uint8_t> cells_;
+  std::vector<std::uint32_t> erase_counts_;
+  std::mt19937 rng_;
+  bool powered_ = true;
+  bool cut_armed_ = false;
+  std::size_t cut_at_ = 0;
+  Tear tear_{};
+  std::size_t ops_ = 0;
+};
+
+}  // namespace phalanx::drivers

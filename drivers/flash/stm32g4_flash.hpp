@@ -1,0 +1,170 @@
+#pragma once
+// STM32G474 internal flash behind the FlashDevice interface
+// (drivers/flash/flash_device.hpp): page erase, double-word program, read.
+//
+// Geometry (RM0440 3.3.1) depends on the DBANK option bit, read at
+// construction:
+//   DBANK = 1 (factory default): two banks of 128 pages x 2 KiB, 64-bit rows;
+//     bank 2 starts at 0x0804'0000 (physical page 128); erase uses PNB + BKER.
+//   DBANK = 0: one bank of 128 pages x 4 KiB (128-bit rows).
+// Note: 2 KiB pages exist only in dual-bank mode on this category-3 part.
+//
+// The device is a window of `page_count` physical pages starting at
+// `first_page` (e.g. the last pages of bank 2 for the parameter store);
+// FlashDevice addresses are byte offsets inside the window.
+//
+// Read-while-write: with the window in bank 2 and the code in bank 1 the CPU
+// keeps running (and the control interrupt keeps its deadline) during an
+// erase (up to ~40 ms) or program; a window in the code's bank stalls every
+// flash fetch for that time.
+//
+// Register block and memory are template/constructor parameters so that host
+// tests can run it against a model (recording the unlock key sequence).
+#include <cstddef>
+#include <cstdint>
+
+#include "drivers/flash/flash_device.hpp"
+#include "drivers/flash/stm32g4_flash_registers.hpp"
+
+namespace phalanx::drivers::g4flash {
+
+template <class Regs = FlashRegisters>
+class Stm32g4Flash final : public FlashDevice {
+ public:
+  /// `memory`: the flash array as 32-bit words (0x0800'0000 on the target).
+  Stm32g4Flash(Regs& regs, volatile std::uint32_t* memory, std::size_t first_page, std::size_t page_count,
+               std::uint32_t timeout_loops = 20'000'000)
+      : regs_(regs), mem_(memory), first_page_(first_page), count_(page_count), timeout_(timeout_loops) {
+    dual_bank_ = (static_cast<std::uint32_t>(regs_.OPTR) & optr::DBANK) != 0;
+    page_size_ = dual_bank_ ? 2048u : 4096u;
+    const std::size_t physical_pages = dual_bank_ ? 256u : 128u;
+    if (first_page_ >= physical_pages) count_ = 0;
+    else if (count_ > physical_pages - first_page_) count_ = physical_pages - first_page_;
+  }
+  Stm32g4Flash(const Stm32g4Flash&) = delete;
+  Stm32g4Flash& operator=(const Stm32g4Flash&) = delete;
+  ~Stm32g4Flash() = default;
+
+  [[nodiscard]] std::size_t page_size() const override { return page_size_; }
+  [[nodiscard]] std::size_t page_count() const override { return count_; }
+  [[nodiscard]] bool dual_bank() const { return dual_bank_; }
+  /// SR error bits of the last failed operation (0 if none).
+  [[nodiscard]] std::uint32_t last_error() const { return last_error_; }
+
+  [[nodiscard]] FlashStatus erase(std::size_t page) override {
+    if (page >= count_) return FlashStatus::out_of_range;
+    const std::size_t phys = first_page_ + page;
+    std::uint32_t sel = 0;
+    if (dual_bank_ && phys >= 128) sel = cr::BKER | (static_cast<std::uint32_t>(phys - 128) << cr::PNB_Pos);
+    else sel = static_cast<std::uint32_t>(phys) << cr::PNB_Pos;
+    FlashStatus s = begin();
+    if (s != FlashStatus::ok) return s;
+    const std::uint32_t base = static_cast<std::uint32_t>(regs_.CR) & ~(cr::PG | cr::PER | cr::PNB_Msk | cr::BKER |
+                                                                       cr::MER1 | cr::MER2 | cr::STRT);
+    regs_.CR = base | cr::PER | sel;
+    regs_.CR = base | cr::PER | sel | cr::STRT;
+    s = finish();
+    regs_.CR = static_cast<std::uint32_t>(regs_.CR) & ~(cr::PER | cr::PNB_Msk | cr::BKER);
+    flush_data_cache();
+    lock();
+    return s;
+  }
+
+  [[nodiscard]] FlashStatus program(std::size_t addr, const std::uint8_t* data, std::size_t len) override {
+    if (addr % kProgramUnit != 0 || len % kProgramUnit != 0) return FlashStatus::misaligned;
+    if (addr > size_bytes() || len > size_bytes() - addr) return FlashStatus::out_of_range;
+    if (len == 0) return FlashStatus::ok;
+    FlashStatus s = begin();
+    if (s != FlashStatus::ok) return s;
+    regs_.CR = static_cast<std::uint32_t>(regs_.CR) | cr::PG;
+    for (std::size_t off = 0; off < len; off += kProgramUnit) {
+      volatile std::uint32_t* dst = word_ptr(addr + off);
+      if (dst[0] != 0xFFFF'FFFFu || dst[1] != 0xFFFF'FFFFu) {
+        s = FlashStatus::not_erased;
+        break;
+      }
+      dst[0] = load_le(data + off);      // first word, then the second: the
+      dst[1] = load_le(data + off + 4);  // double word is programmed on the second write
+      s = finish();
+      if (s != FlashStatus::ok) break;
+    }
+    regs_.CR = static_cast<std::uint32_t>(regs_.CR) & ~cr::PG;
+    lock();
+    return s;
+  }
+
+  [[nodiscard]] FlashStatus read(std::size_t addr, std::uint8_t* out, std::size_t len) override {
+    if (addr > size_bytes() || len > size_bytes() - addr) return FlashStatus::out_of_range;
+    for (std::size_t i = 0; i < len; ++i) {
+      const std::size_t a = addr + i;
+      const std::uint32_t w = word_ptr(a & ~std::size_t{3})[0];
+      out[i] = static_cast<std::uint8_t>(w >> (8u * (a & 3u)));
+    }
+    return FlashStatus::ok;
+  }
+
+  void lock() { regs_.CR = static_cast<std::uint32_t>(regs_.CR) | cr::LOCK; }
+
+  /// KEY1 then KEY2 into KEYR; a wrong sequence locks CR until reset.
+  [[nodiscard]] bool unlock() {
+    if ((static_cast<std::uint32_t>(regs_.CR) & cr::LOCK) == 0) return true;
+    regs_.KEYR = kKey1;
+    regs_.KEYR = kKey2;
+    return (static_cast<std::uint32_t>(regs_.CR) & cr::LOCK) == 0;
+  }
+
+ private:
+  [[nodiscard]] volatile std::uint32_t* word_ptr(std::size_t window_addr) const {
+    return mem_ + (first_page_ * page_size_ + window_addr) / 4;
+  }
+  static std::uint32_t load_le(const std::uint8_t* p) {
+    return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+           (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+  }
+  [[nodiscard]] bool wait_idle() {
+    for (std::uint32_t i = 0; i < timeout_; ++i) {
+      if ((static_cast<std::uint32_t>(regs_.SR) & sr::BSY) == 0) return true;
+    }
+    return false;
+  }
+  // Common start of erase/program: idle, unlocked, stale flags cleared.
+  [[nodiscard]] FlashStatus begin() {
+    last_error_ = 0;
+    if (!wait_idle()) return FlashStatus::device_error;
+    if (!unlock()) return FlashStatus::device_error;
+    regs_.SR = sr::ERRORS | sr::EOP;
+    return FlashStatus::ok;
+  }
+  [[nodiscard]] FlashStatus finish() {
+    if (!wait_idle()) {
+      last_error_ = sr::BSY;
+      return FlashStatus::device_error;
+    }
+    const std::uint32_t flags = static_cast<std::uint32_t>(regs_.SR);
+    regs_.SR = (flags & (sr::ERRORS | sr::EOP));
+    if ((flags & sr::ERRORS) != 0) {
+      last_error_ = flags & sr::ERRORS;
+      return FlashStatus::device_error;
+    }
+    return FlashStatus::ok;
+  }
+  // After an erase the data cache may hold the old contents (RM0440 3.3.3).
+  void flush_data_cache() {
+    const std::uint32_t acr_val = static_cast<std::uint32_t>(regs_.ACR);
+    if ((acr_val & acr::DCEN) == 0) return;
+    regs_.ACR = acr_val & ~acr::DCEN;
+    regs_.ACR = (acr_val & ~acr::DCEN) | acr::DCRST;
+    regs_.ACR = acr_val & ~acr::DCRST;
+  }
+
+  Regs& regs_;
+  volatile std::uint32_t* mem_;
+  std::size_t first_page_;
+  std::size_t count_;
+  std::uint32_t timeout_;
+  std::size_t page_size_ = 2048;
+  bool dual_bank_ = true;
+  std::uint32_t last_error_ = 0;
+};
+
+}  // namespace phalanx::drivers::g4flash

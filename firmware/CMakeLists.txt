@@ -1,0 +1,2 @@
+# firmware/: the finger application, board-agnostic.
+add_subdirectory(params)

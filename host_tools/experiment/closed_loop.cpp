@@ -1,0 +1,170 @@
+#include "host_tools/experiment/closed_loop.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "control/finger/bandwidth_tuning.hpp"
+#include "control/finger/finger_controller.hpp"
+#include "control/fixed/fixed.hpp"
+#include "control/trajectory/blended_trajectory.hpp"
+
+namespace phalanx::experiment {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+template <typename T>
+control::Vec3<T> to_scalar(const Eigen::Vector3d& v) {
+  return control::Vec3<T>(T(v(0)), T(v(1)), T(v(2)));
+}
+template <typename T>
+Eigen::Vector3d to_double(const control::Vec3<T>& v) {
+  return {static_cast<double>(v(0)), static_cast<double>(v(1)), static_cast<double>(v(2))};
+}
+
+/// Joint reference (dist, abd, flex) at time t; velocity too (acceleration is
+/// not used by the controllers, the FRS DOB absorbs it).
+struct ReferenceGenerator {
+  Eigen::Vector3d start;
+  Eigen::Vector3d displacement;  // (0, abd, flex)
+  const RunSpec& spec;
+  control::BlendedTrajectory<float> blended;
+
+  ReferenceGenerator(const RunSpec& s, const Eigen::Vector3d& start_in, double accel_fraction)
+      : start(start_in), displacement(Eigen::Vector3d::Zero()), spec(s) {
+    if (s.scenario == Scenario::tracking) {
+      const Eigen::Vector2d d = commanded_displacement_rad(s);
+      displacement << 0.0, d(0), d(1);
+    }
+    control::BlendedTrajectoryConfig cfg;
+    cfg.duration = static_cast<float>(s.blended_duration_s);
+    cfg.accel_fraction = static_cast<float>(accel_fraction);
+    if (const auto v = blended.configure(cfg); !v.ok()) {
+      throw std::invalid_argument("blended trajectory: " + std::string(v.field) + ": " + std::string(v.reason));
+    }
+    blended.start(0.0F, 1.0F, static_cast<float>(s.move_start_s));
+  }
+
+  void at(double t, Eigen::Vector3d& theta, Eigen::Vector3d& theta_dot) const {
+    double s = 0.0;
+    double sdot = 0.0;
+    if (spec.reference == Reference::step) {
+      s = t >= spec.move_start_s ? 1.0 : 0.0;
+    } else {
+      const auto sample = blended.sample(static_cast<float>(t));
+      s = static_cast<double>(sample.position);
+      sdot = static_cast<double>(sample.velocity);
+    }
+    theta = start + s * displacement;
+    theta_dot = sdot * displacement;
+  }
+};
+
+template <typename T>
+RunTrace run_typed(const RunSpec& spec, const sim::PlantParams& plant_params,
+                   const control::FingerControllerConfig& cfg, const ClosedLoopSetup& setup) {
+  control::FingerController<T> controller;
+  if (const auto v = controller.configure(cfg); !v.ok()) {
+    throw std::invalid_argument("controller parameter " + std::string(v.field) + ": " + std::string(v.reason));
+  }
+  sim::FingerPlant plant(plant_params);
+  const Eigen::Vector3d start(setup.start_dist_deg * kDegToRad, setup.start_abd_deg * kDegToRad,
+                              setup.start_flex_deg * kDegToRad);
+  plant.reset(start);
+
+  const double dt = static_cast<double>(cfg.sample_period);
+  const auto n = static_cast<std::size_t>(std::llround(spec.duration_s / dt));
+  RunTrace trace;
+  trace.dt = dt;
+  trace.start = start.tail<2>();
+  trace.t.reserve(n);
+  trace.theta_ref.reserve(n);
+  trace.theta.reserve(n);
+  trace.q.reserve(n);
+  trace.tau_cmd.reserve(n);
+  trace.tau_friction.reserve(n);
+  trace.tau_dob.reserve(n);
+  trace.saturated.reserve(n);
+
+  const ReferenceGenerator reference(spec, start, setup.blended_accel_fraction);
+  const Eigen::Vector2d ext_dir = direction_unit(spec.direction);
+
+  auto measure = [&plant]() {
+    const sim::Sensors s = plant.sense();
+    control::FingerMeasurement<T> m;
+    m.q = to_scalar<T>(s.q);
+    m.qdot = to_scalar<T>(s.qdot);
+    m.tau_joint = to_scalar<T>(s.tau_joint);
+    return m;
+  };
+  controller.reset(measure());
+
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    if (spec.scenario == Scenario::external_torque && t >= spec.move_start_s) {
+      const double tau = spec.external_torque_nm *
+                         std::sin(2.0 * std::numbers::pi * spec.external_torque_hz * (t - spec.move_start_s));
+      plant.set_external_torque(Eigen::Vector3d(0.0, tau * ext_dir(0), tau * ext_dir(1)));
+    }
+    Eigen::Vector3d theta_ref;
+    Eigen::Vector3d theta_ref_dot;
+    reference.at(t, theta_ref, theta_ref_dot);
+    control::FingerReference<T> ref;
+    ref.theta = to_scalar<T>(theta_ref);
+    ref.theta_dot = to_scalar<T>(theta_ref_dot);
+
+    const control::FingerCommand<T> cmd = controller.step(ref, measure());
+
+    trace.t.push_back(t);
+    trace.theta_ref.push_back(theta_ref.tail<2>());
+    trace.theta.push_back(plant.truth().theta.tail<2>());
+    trace.q.push_back(plant.truth().q);
+    trace.tau_cmd.push_back(to_double(cmd.tau_cmd));
+    trace.tau_friction.push_back(to_double(cmd.tau_friction));
+    trace.tau_dob.push_back(to_double(cmd.tau_disturbance));
+    trace.saturated.push_back(cmd.saturated[0] || cmd.saturated[1] || cmd.saturated[2] ? 1 : 0);
+
+    plant.step(to_double(cmd.pwm), dt);
+  }
+  return trace;
+}
+
+}  // namespace
+
+control::FingerControllerConfig thumb_controller_defaults() {
+  control::FingerControllerConfig cfg;
+  // Table 2.5 (the thesis's routine, I fixed at 2e-3 kg m^2).
+  cfg.friction[1].b = 0.3900F;
+  cfg.friction[1].c = 0.3241F;
+  cfg.friction[2].b = 0.4243F;
+  cfg.friction[2].c = 0.5344F;
+  // Motor 1 was not identified in the thesis: the plant's nominal values.
+  const sim::PlantParams plant = sim::default_plant_params();
+  cfg.friction[0].b = static_cast<float>(plant.friction.motor1.b);
+  cfg.friction[0].c = static_cast<float>(plant.friction.motor1.c);
+  cfg.actuator.kt = static_cast<float>(plant.actuator.kt);
+  cfg.actuator.pwm_max = static_cast<float>(plant.actuator.pwm_max);
+  return cfg;
+}
+
+control::FingerControllerConfig controller_for(const RunSpec& spec, const control::FingerControllerConfig& base) {
+  control::BandwidthTuning tuning;
+  tuning.omega = static_cast<float>(spec.bandwidth_rad_s);
+  control::FingerControllerConfig cfg = control::tune_for_bandwidth(base, tuning);
+  cfg.kind = is_frs(spec.controller) ? control::ControllerKind::frs : control::ControllerKind::pd;
+  const bool fc = has_friction_compensation(spec.controller);
+  for (auto& f : cfg.friction) f.enabled = fc;
+  cfg.torque_observer.feedback = spec.torque_dob_feedback;
+  return cfg;
+}
+
+RunTrace run_closed_loop(const RunSpec& spec, const sim::PlantParams& plant,
+                         const control::FingerControllerConfig& controller_base, const ClosedLoopSetup& setup) {
+  const control::FingerControllerConfig cfg = controller_for(spec, controller_base);
+  if (spec.scalar == Scalar::fixed) return run_typed<fixed::Q16>(spec, plant, cfg, setup);
+  return run_typed<float>(spec, plant, cfg, setup);
+}
+
+}  // namespace phalanx::experiment

@@ -1,0 +1,128 @@
+#include "host_tools/experiment/run_spec.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+namespace phalanx::experiment {
+namespace {
+
+template <typename E, std::size_t N>
+std::optional<E> lookup(const std::array<std::pair<E, std::string_view>, N>& table, std::string_view name) {
+  for (const auto& [value, n] : table) {
+    if (n == name) return value;
+  }
+  return std::nullopt;
+}
+
+template <typename E, std::size_t N>
+std::string_view name_of(const std::array<std::pair<E, std::string_view>, N>& table, E value) {
+  for (const auto& [v, n] : table) {
+    if (v == value) return n;
+  }
+  return "?";
+}
+
+constexpr std::array<std::pair<Controller, std::string_view>, 4> kControllerNames{{
+    {Controller::pd, "pd"}, {Controller::pd_fc, "pd_fc"}, {Controller::frs, "frs"}, {Controller::frs_fc, "frs_fc"}}};
+constexpr std::array<std::pair<Direction, std::string_view>, 8> kDirectionNames{{{Direction::a, "a"},
+                                                                                  {Direction::b, "b"},
+                                                                                  {Direction::c, "c"},
+                                                                                  {Direction::d, "d"},
+                                                                                  {Direction::e, "e"},
+                                                                                  {Direction::f, "f"},
+                                                                                  {Direction::g, "g"},
+                                                                                  {Direction::h, "h"}}};
+constexpr std::array<std::pair<Reference, std::string_view>, 2> kReferenceNames{
+    {{Reference::step, "step"}, {Reference::blended, "blended"}}};
+constexpr std::array<std::pair<Scalar, std::string_view>, 2> kScalarNames{
+    {{Scalar::float32, "float"}, {Scalar::fixed, "fixed"}}};
+constexpr std::array<std::pair<Scenario, std::string_view>, 2> kScenarioNames{
+    {{Scenario::tracking, "tracking"}, {Scenario::external_torque, "external_torque"}}};
+
+// Shortest decimal form of a number for names: 60 -> "60", 2.5 -> "2.5".
+std::string short_number(double v) {
+  std::array<char, 32> buf{};
+  std::snprintf(buf.data(), buf.size(), "%g", v);
+  return buf.data();
+}
+
+}  // namespace
+
+std::string_view to_string(Controller c) { return name_of(kControllerNames, c); }
+std::string_view to_string(Direction d) { return name_of(kDirectionNames, d); }
+std::string_view to_string(Reference r) { return name_of(kReferenceNames, r); }
+std::string_view to_string(Scalar s) { return name_of(kScalarNames, s); }
+std::string_view to_string(Scenario s) { return name_of(kScenarioNames, s); }
+
+template <>
+std::optional<Controller> from_string<Controller>(std::string_view name) {
+  return lookup(kControllerNames, name);
+}
+template <>
+std::optional<Direction> from_string<Direction>(std::string_view name) {
+  return lookup(kDirectionNames, name);
+}
+template <>
+std::optional<Reference> from_string<Reference>(std::string_view name) {
+  return lookup(kReferenceNames, name);
+}
+template <>
+std::optional<Scalar> from_string<Scalar>(std::string_view name) {
+  return lookup(kScalarNames, name);
+}
+template <>
+std::optional<Scenario> from_string<Scenario>(std::string_view name) {
+  return lookup(kScenarioNames, name);
+}
+
+bool has_friction_compensation(Controller c) { return c == Controller::pd_fc || c == Controller::frs_fc; }
+bool is_frs(Controller c) { return c == Controller::frs || c == Controller::frs_fc; }
+
+Eigen::Vector2d direction_unit(Direction d) {
+  const double r = 1.0 / std::sqrt(2.0);
+  switch (d) {
+    case Direction::a: return {0.0, 1.0};
+    case Direction::b: return {0.0, -1.0};
+    case Direction::c: return {1.0, 0.0};
+    case Direction::d: return {-1.0, 0.0};
+    case Direction::e: return {r, r};
+    case Direction::f: return {-r, -r};
+    case Direction::g: return {-r, r};
+    case Direction::h: return {r, -r};
+  }
+  return {0.0, 0.0};
+}
+
+Eigen::Vector2d cross_unit(Direction d) {
+  const Eigen::Vector2d u = direction_unit(d);
+  return {-u.y(), u.x()};
+}
+
+Eigen::Vector2d commanded_displacement_rad(const RunSpec& s) {
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  return s.amplitude_deg * kDegToRad * direction_unit(s.direction);
+}
+
+std::string run_name(const RunSpec& s) {
+  std::string n;
+  n += to_string(s.controller);
+  n += '-';
+  n += to_string(s.direction);
+  n += '-';
+  n += to_string(s.reference);
+  n += '-';
+  n += to_string(s.scalar);
+  n += "-bw" + short_number(s.bandwidth_rad_s);
+  n += "-amp" + short_number(s.amplitude_deg);
+  if (s.scenario != Scenario::tracking) {
+    n += '-';
+    n += to_string(s.scenario);
+    n += "-tau" + short_number(s.external_torque_nm) + "-hz" + short_number(s.external_torque_hz);
+  }
+  if (s.torque_dob_feedback) n += "-dobfb";
+  return n;
+}
+
+}  // namespace phalanx::experiment

@@ -1,0 +1,97 @@
+#pragma once
+// What one closed-loop run of the SPEC §5 experiment is: controller, direction
+// (Fig 5.18), reference shape, scalar type and the timing of the motion. The
+// runner (closed_loop.hpp) turns a RunSpec into a RunTrace; nothing here runs.
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+namespace phalanx::experiment {
+
+enum class Controller { pd, pd_fc, frs, frs_fc };
+enum class Direction { a, b, c, d, e, f, g, h };
+enum class Reference { step, blended };
+enum class Scalar { float32, fixed };
+
+/// What happens to the plant besides the reference.
+///  tracking:        the reference moves by `amplitude_deg` along `direction`.
+///  external_torque: the reference stays at the start (amplitude is ignored);
+///                   from move_start_s the plant's external joint torque input
+///                   gets tau_ext(t) = external_torque_nm * sin(2 pi
+///                   external_torque_hz (t - move_start_s)) along `direction`
+///                   (abd, flex components = external_torque_nm * unit vector):
+///                   the §5.2 "finger held and moved by hand" case.
+enum class Scenario { tracking, external_torque };
+
+inline constexpr Controller kAllControllers[] = {Controller::pd, Controller::pd_fc, Controller::frs,
+                                                 Controller::frs_fc};
+inline constexpr Direction kAllDirections[] = {Direction::a, Direction::b, Direction::c, Direction::d,
+                                               Direction::e, Direction::f, Direction::g, Direction::h};
+inline constexpr Reference kAllReferences[] = {Reference::step, Reference::blended};
+inline constexpr Scalar kAllScalars[] = {Scalar::float32, Scalar::fixed};
+
+/// Names used on the command line, in results.json and in the report:
+/// "pd" "pd_fc" "frs" "frs_fc"; "a".."h"; "step" "blended"; "float" "fixed";
+/// "tracking" "external_torque".
+[[nodiscard]] std::string_view to_string(Controller c);
+[[nodiscard]] std::string_view to_string(Direction d);
+[[nodiscard]] std::string_view to_string(Reference r);
+[[nodiscard]] std::string_view to_string(Scalar s);
+[[nodiscard]] std::string_view to_string(Scenario s);
+
+/// Inverse of to_string; std::nullopt for an unknown name (exact, case-sensitive).
+template <typename E>
+[[nodiscard]] std::optional<E> from_string(std::string_view name);
+template <>
+[[nodiscard]] std::optional<Controller> from_string<Controller>(std::string_view name);
+template <>
+[[nodiscard]] std::optional<Direction> from_string<Direction>(std::string_view name);
+template <>
+[[nodiscard]] std::optional<Reference> from_string<Reference>(std::string_view name);
+template <>
+[[nodiscard]] std::optional<Scalar> from_string<Scalar>(std::string_view name);
+template <>
+[[nodiscard]] std::optional<Scenario> from_string<Scenario>(std::string_view name);
+
+/// Whether the controller adds the per-motor friction compensation / is FRS.
+[[nodiscard]] bool has_friction_compensation(Controller c);
+[[nodiscard]] bool is_frs(Controller c);
+
+/// Fig 5.18 as unit vectors in the (abd, flex) joint plane:
+///  a flexion (0,+1)            b extension (0,-1)
+///  c abduction (+1,0)          d adduction (-1,0)
+///  e motor 2 forwards, q3 fixed: (+1,+1)/sqrt2   f motor 2 backwards: (-1,-1)/sqrt2
+///  g motor 3 forwards, q2 fixed: (-1,+1)/sqrt2   h motor 3 backwards: (+1,-1)/sqrt2
+/// (q2 = flex + abd, q3 = flex - abd.)
+[[nodiscard]] Eigen::Vector2d direction_unit(Direction d);
+/// The commanded unit vector rotated by +90 deg: (-u_flex, u_abd) in (abd, flex).
+[[nodiscard]] Eigen::Vector2d cross_unit(Direction d);
+
+struct RunSpec {
+  Controller controller = Controller::frs_fc;
+  Direction direction = Direction::a;
+  Reference reference = Reference::step;
+  Scalar scalar = Scalar::float32;
+  double bandwidth_rad_s = 60;      // nominal closed-loop bandwidth of PD and FRS alike
+  double amplitude_deg = 5;         // commanded displacement along direction_unit
+  double duration_s = 5;            // length of the run
+  double move_start_s = 0.5;        // step time, or start of the blended motion
+  double blended_duration_s = 1.0;  // blended: time from start to rest at the target
+  Scenario scenario = Scenario::tracking;
+  double external_torque_nm = 0;    // external_torque scenario: amplitude (N m)
+  double external_torque_hz = 0.5;  // external_torque scenario: frequency (Hz)
+  bool torque_dob_feedback = false; // feed the torque-level DOB back (§5.2); off: observe only
+
+  friend bool operator==(const RunSpec&, const RunSpec&) = default;
+};
+
+/// Commanded joint displacement (abd, flex) in rad: amplitude * direction_unit.
+[[nodiscard]] Eigen::Vector2d commanded_displacement_rad(const RunSpec& s);
+
+/// A readable name, distinct for every spec the experiment builds, e.g. "frs_fc-a-step-float-bw60-amp5"
+/// (plus the scenario and torque-DOB feedback when not the defaults). Safe as a file name.
+[[nodiscard]] std::string run_name(const RunSpec& s);
+
+}  // namespace phalanx::experiment

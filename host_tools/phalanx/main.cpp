@@ -1,0 +1,168 @@
+// phalanx: the host command-line tool.
+//
+//   phalanx experiment [--plant FILE] [--out DIR] [--bandwidth RAD_S]
+//                      [--controllers pd,pd_fc,frs,frs_fc] [--directions a,..,h]
+//                      [--references step,blended] [--scalars float,fixed]
+//                      [--no-plots] [--no-sweep] [--no-friction-vs-dob] [--threads N]
+//   phalanx plant --dump FILE
+//
+// Exit codes: 0 ok, 1 a run (or writing its results) failed, 2 bad input
+// (command line or plant file; the plant loader's message names the file,
+// line, key and reason).
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+// CLI11 2.1's string splitting trips GCC 12's -Wnull-dereference (a false
+// positive inside libstdc++'s basic_string once inlined); silenced for this file.
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <CLI/CLI.hpp>
+
+#include "host_tools/experiment/experiment.hpp"
+#include "host_tools/experiment/run_spec.hpp"
+
+#if defined(PHALANX_HAVE_SIM)
+#include "board/sim/finger_plant.hpp"
+#include "board/sim/param_file.hpp"
+#include "host_tools/experiment/closed_loop.hpp"
+#endif
+
+namespace {
+
+namespace ex = phalanx::experiment;
+
+constexpr int kExitOk = 0;
+constexpr int kExitRunFailure = 1;
+constexpr int kExitBadInput = 2;
+
+// Parses a list of names into enum values; false (with a message) on an unknown name.
+template <typename E>
+bool parse_names(const std::vector<std::string>& names, const char* what, std::vector<E>& out) {
+  if (names.empty()) return true;  // keep the default: all
+  out.clear();
+  for (const auto& n : names) {
+    const auto v = ex::from_string<E>(n);
+    if (!v) {
+      std::cerr << "phalanx experiment: unknown " << what << " '" << n << "'\n";
+      return false;
+    }
+    out.push_back(*v);
+  }
+  return true;
+}
+
+struct ExperimentArgs {
+  std::string plant;
+  std::string out = "out/experiment";
+  double bandwidth = 60;
+  std::vector<std::string> controllers, directions, references, scalars;
+  bool no_plots = false;
+  bool no_sweep = false;
+  bool no_fvd = false;
+  unsigned threads = 2;
+};
+
+int run_experiment_command(const ExperimentArgs& a) {
+  ex::ExperimentOptions opt;
+  opt.out_dir = a.out;
+  opt.bandwidth_rad_s = a.bandwidth;
+  opt.plots = !a.no_plots;
+  opt.sweep = !a.no_sweep;
+  opt.friction_vs_dob = !a.no_fvd;
+  opt.threads = a.threads;
+  if (!parse_names(a.controllers, "controller", opt.controllers) ||
+      !parse_names(a.directions, "direction", opt.directions) ||
+      !parse_names(a.references, "reference", opt.references) || !parse_names(a.scalars, "scalar", opt.scalars)) {
+    return kExitBadInput;
+  }
+#if defined(PHALANX_HAVE_SIM)
+  namespace sim = phalanx::sim;
+  sim::PlantParams plant = sim::default_plant_params();
+  if (!a.plant.empty()) {
+    opt.plant_file = a.plant;
+    try {
+      plant = sim::load_plant_file(a.plant);
+    } catch (const sim::ParamFileError& e) {
+      std::cerr << "phalanx experiment: plant file refused, nothing was run:\n" << e.what() << '\n';
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "phalanx experiment: plant file " << a.plant << ": " << e.what() << '\n';
+      return kExitBadInput;
+    }
+  }
+  opt.plant = sim::params_to_json(plant);
+  const phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults();
+  opt.runner = [plant, base](const ex::RunSpec& s) { return ex::run_closed_loop(s, plant, base); };
+#else
+  std::cerr << "phalanx experiment: not available (this build has no simulated finger)\n";
+  return kExitBadInput;
+#endif
+  if (const std::string why = ex::check_options(opt); !why.empty()) {
+    std::cerr << "phalanx experiment: " << why << '\n';
+    return kExitBadInput;
+  }
+  return ex::run_experiment(opt);
+}
+
+int run_plant_dump(const std::string& path) {
+#if defined(PHALANX_HAVE_SIM)
+  try {
+    phalanx::sim::write_param_file(path, phalanx::sim::default_plant_params(),
+                                   "phalanx simulated finger: the thumb of the thesis (generated from the defaults)");
+  } catch (const std::exception& e) {
+    std::cerr << "phalanx plant --dump: " << e.what() << '\n';
+    return kExitRunFailure;
+  }
+  std::cout << "wrote " << path << '\n';
+  return kExitOk;
+#else
+  (void)path;
+  std::cerr << "phalanx plant --dump: not available (this build has no simulated finger)\n";
+  return kExitBadInput;
+#endif
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"phalanx: host tools for the phalanx finger controllers"};
+  app.require_subcommand(1);
+
+  ExperimentArgs ea;
+  CLI::App* exp = app.add_subcommand("experiment", "reproduce SPEC §5 on the simulated thumb");
+  exp->add_option("--plant", ea.plant, "plant parameter file (TOML); default: the built-in thumb")
+      ->check(CLI::ExistingFile);
+  exp->add_option("--out", ea.out, "output directory")->capture_default_str();
+  exp->add_option("--bandwidth", ea.bandwidth, "nominal closed-loop bandwidth (rad/s)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  exp->add_option("--controllers", ea.controllers, "pd,pd_fc,frs,frs_fc (default all)")->delimiter(',');
+  exp->add_option("--directions", ea.directions, "a..h (default all)")->delimiter(',');
+  exp->add_option("--references", ea.references, "step,blended (default both)")->delimiter(',');
+  exp->add_option("--scalars", ea.scalars, "float,fixed (default both)")->delimiter(',');
+  exp->add_flag("--no-plots", ea.no_plots, "do not write plots");
+  exp->add_flag("--no-sweep", ea.no_sweep, "skip the bandwidth sweep");
+  exp->add_flag("--no-friction-vs-dob", ea.no_fvd, "skip the §5.2 friction-vs-DOB cases");
+  exp->add_option("--threads", ea.threads, "worker threads")->capture_default_str()->check(CLI::Range(1U, 64U));
+
+  std::string dump_path;
+  CLI::App* plant = app.add_subcommand("plant", "plant parameter files");
+  plant->add_option("--dump", dump_path, "write the default plant parameter file to FILE")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+  try {
+    if (exp->parsed()) return run_experiment_command(ea);
+    if (plant->parsed()) return run_plant_dump(dump_path);
+  } catch (const std::exception& e) {
+    std::cerr << "phalanx: " << e.what() << '\n';
+    return kExitRunFailure;
+  }
+  return kExitBadInput;
+}

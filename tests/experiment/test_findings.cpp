@@ -1,0 +1,233 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <string>
+
+#include "host_tools/experiment/findings.hpp"
+
+namespace ex = phalanx::experiment;
+using ex::Controller;
+using ex::Direction;
+
+namespace {
+
+// Metrics laid out the way the thesis describes them (SPEC §5).
+ex::RunMetrics thesis_like(Controller c, Direction d) {
+  ex::RunMetrics m;
+  m.rise_time_s = 0.05;
+  m.saturated = false;
+  const bool motor3 = d == Direction::g || d == Direction::h;
+  const bool single = d == Direction::e || d == Direction::f || motor3;
+  const double m3 = motor3 ? 1.5 : 1.0;  // motor-3 directions are worse for everyone
+  switch (c) {
+    case Controller::pd:
+      m.rms_error_deg = 1.5 * m3;
+      m.along_axis_rms_error_deg = 1.4 * m3;
+      m.cross_axis_peak_deg = 0.8;
+      m.steady_state_error_deg = 0.9;
+      m.overshoot_pct = 0;
+      break;
+    case Controller::pd_fc:
+      // along motor 2 as good as FRS; along motor 3 not; flexion: big abduction deviation.
+      m.rms_error_deg = single ? (motor3 ? 1.2 : 0.52) : 1.2;
+      m.along_axis_rms_error_deg = single ? m.rms_error_deg : 0.7;
+      m.cross_axis_peak_deg = single ? 0.4 : 3.0;
+      m.steady_state_error_deg = 0.4;
+      m.overshoot_pct = 1;
+      break;
+    case Controller::frs:
+      m.rms_error_deg = 0.6 * m3;
+      m.along_axis_rms_error_deg = 0.55 * m3;
+      m.cross_axis_peak_deg = 0.3;
+      m.steady_state_error_deg = 0.01;
+      m.overshoot_pct = 3;
+      break;
+    case Controller::frs_fc:
+      m.rms_error_deg = 0.5 * m3;
+      m.along_axis_rms_error_deg = 0.45 * m3;
+      m.cross_axis_peak_deg = 0.2;
+      m.steady_state_error_deg = 0.012;
+      m.overshoot_pct = 2;
+      break;
+  }
+  m.cross_axis_rms_deg = m.cross_axis_peak_deg / 2;
+  return m;
+}
+
+std::vector<ex::RunResult> runs_like_thesis() {
+  std::vector<ex::RunResult> runs;
+  for (const auto r : ex::kAllReferences)
+    for (const auto s : ex::kAllScalars)
+      for (const auto d : ex::kAllDirections)
+        for (const auto c : ex::kAllControllers) {
+          ex::RunSpec k;
+          k.controller = c;
+          k.direction = d;
+          k.reference = r;
+          k.scalar = s;
+          runs.push_back({k, thesis_like(c, d)});
+        }
+  return runs;
+}
+
+ex::FrictionVsDobResult fvd_like_thesis() {
+  ex::FrictionVsDobResult r;
+  auto add = [&](ex::FvdCase c, double fp, double fr, double dp, double dr) {
+    ex::FrictionVsDobCase k;
+    k.which = c;
+    k.spec = ex::friction_vs_dob_spec(c, 60);
+    k.motors[0] = {2, fp, fr, dp, dr};
+    k.motors[1] = {3, fp * 1.2, fr * 1.2, dp * 1.2, dr * 1.2};
+    r.cases.push_back(k);
+  };
+  add(ex::FvdCase::external_torque, 0.4, 0.3, 0.5, 0.35);
+  add(ex::FvdCase::step10, 0.5, 0.3, 2.0, 0.6);
+  add(ex::FvdCase::blended10, 0.5, 0.4, 0.3, 0.2);
+  add(ex::FvdCase::fc_off_step10, 0.5, 0.3, 1.0, 0.5);
+  add(ex::FvdCase::fc_off_blended10, 0.5, 0.3, 0.8, 0.45);
+  return r;
+}
+
+const ex::Finding& by_id(const std::vector<ex::Finding>& fs, const std::string& id) {
+  const auto it = std::find_if(fs.begin(), fs.end(), [&](const ex::Finding& f) { return f.id == id; });
+  if (it == fs.end()) throw std::runtime_error("no finding " + id);
+  return *it;
+}
+
+ex::RunMetrics& metrics_of(std::vector<ex::RunResult>& runs, Controller c, Direction d, ex::Reference r) {
+  for (auto& k : runs) {
+    if (k.spec.controller == c && k.spec.direction == d && k.spec.reference == r &&
+        k.spec.scalar == ex::Scalar::float32)
+      return k.metrics;
+  }
+  throw std::runtime_error("missing run");
+}
+
+}  // namespace
+
+TEST(Findings, ThesisLikeDataReproducesEverything) {
+  const auto fs = ex::evaluate_findings(runs_like_thesis(), fvd_like_thesis(), 60);
+  ASSERT_EQ(fs.size(), 10U);
+  for (const auto& f : fs) {
+    EXPECT_TRUE(f.evaluated) << f.id;
+    EXPECT_TRUE(f.reproduced) << f.id << ": " << f.evidence;
+    EXPECT_FALSE(f.evidence.empty());
+  }
+  // The evidence quotes the numbers.
+  EXPECT_NE(by_id(fs, "F1").evidence.find("0.600"), std::string::npos) << by_id(fs, "F1").evidence;
+}
+
+TEST(Findings, EachBrokenClaimIsNotReproduced) {
+  using R = ex::Reference;
+  {
+    auto runs = runs_like_thesis();
+    metrics_of(runs, Controller::frs, Direction::b, R::step).cross_axis_peak_deg = 0.9;  // worse than PD
+    const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), 60);
+    EXPECT_FALSE(by_id(fs, "F1").reproduced);
+    EXPECT_TRUE(by_id(fs, "F6").reproduced);  // blended untouched
+  }
+  {
+    auto runs = runs_like_thesis();
+    // FC makes the steady-state error clearly better: contradicts "not a better steady-state error".
+    metrics_of(runs, Controller::frs, Direction::a, R::step).steady_state_error_deg = 0.2;
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F2").reproduced);
+  }
+  {
+    auto runs = runs_like_thesis();
+    metrics_of(runs, Controller::pd_fc, Direction::a, R::step).cross_axis_peak_deg = 1.2;  // 1.5 x only
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F3").reproduced);
+  }
+  {
+    auto runs = runs_like_thesis();
+    metrics_of(runs, Controller::pd_fc, Direction::g, R::step).rms_error_deg = 0.7;  // as good along motor 3
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F4").reproduced);
+  }
+  {
+    auto runs = runs_like_thesis();
+    metrics_of(runs, Controller::pd, Direction::h, R::step).rms_error_deg = 1.0;  // h better than f
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F5").reproduced);
+  }
+  {
+    auto runs = runs_like_thesis();
+    metrics_of(runs, Controller::pd, Direction::h, R::blended).rms_error_deg = 1.0;
+    const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), 60);
+    EXPECT_TRUE(by_id(fs, "F5").reproduced);
+    EXPECT_FALSE(by_id(fs, "F6").reproduced);
+    EXPECT_NE(by_id(fs, "F6").evidence.find("F5b"), std::string::npos);
+  }
+}
+
+TEST(Findings, MissingRunsAreNotEvaluated) {
+  auto runs = runs_like_thesis();
+  runs.erase(std::remove_if(runs.begin(), runs.end(),
+                            [](const ex::RunResult& r) { return r.spec.direction == Direction::e; }),
+             runs.end());
+  const auto fs = ex::evaluate_findings(runs, {}, 60);
+  EXPECT_TRUE(by_id(fs, "F1").evaluated);
+  EXPECT_FALSE(by_id(fs, "F4").evaluated);
+  EXPECT_FALSE(by_id(fs, "F4").reproduced);
+  EXPECT_FALSE(by_id(fs, "F5").evaluated);
+  EXPECT_FALSE(by_id(fs, "P1").evaluated);
+  // Other bandwidth: nothing matches.
+  EXPECT_FALSE(by_id(ex::evaluate_findings(runs_like_thesis(), {}, 90), "F1").evaluated);
+}
+
+TEST(Findings, FrictionVsDobThresholds) {
+  auto fvd = fvd_like_thesis();
+  for (const auto& f : ex::evaluate_friction_vs_dob(fvd)) EXPECT_TRUE(f.reproduced) << f.id << f.evidence;
+  // Step: DOB peak only 1.5 x the friction peak is not "much larger".
+  fvd.cases[1].motors[0].dob_peak_nm = 0.75;
+  // External: DOB RMS 3 x the friction RMS is not "similar".
+  fvd.cases[0].motors[1].dob_rms_nm = 3 * fvd.cases[0].motors[1].friction_rms_nm;
+  const auto fs = ex::evaluate_friction_vs_dob(fvd);
+  EXPECT_FALSE(by_id(fs, "P1").reproduced);
+  EXPECT_FALSE(by_id(fs, "P2").reproduced);
+  EXPECT_TRUE(by_id(fs, "P3").reproduced);
+  EXPECT_TRUE(by_id(fs, "P4").reproduced);
+}
+
+TEST(Findings, FrictionVsDobMagnitudesFromATrace) {
+  const ex::RunSpec s = ex::friction_vs_dob_spec(ex::FvdCase::step10, 60);
+  EXPECT_EQ(s.amplitude_deg, 10);
+  EXPECT_EQ(s.controller, Controller::frs_fc);
+  ex::RunTrace tr;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = k * 1e-3;
+    tr.t.push_back(t);
+    // Before move start a huge value that must be ignored; after: constants.
+    const double f = t < s.move_start_s ? 99.0 : 0.3;
+    const double d = t < s.move_start_s ? 99.0 : (k % 2 == 0 ? 1.0 : -1.0);
+    tr.tau_friction.emplace_back(0.0, f, -2 * f);
+    tr.tau_dob.emplace_back(0.0, d, 0.5 * d);
+  }
+  const auto c = ex::friction_vs_dob_magnitudes(ex::FvdCase::step10, s, tr);
+  EXPECT_EQ(c.motors[0].motor, 2);
+  EXPECT_EQ(c.motors[1].motor, 3);
+  EXPECT_NEAR(c.motors[0].friction_peak_nm, 0.3, 1e-12);
+  EXPECT_NEAR(c.motors[0].friction_rms_nm, 0.3, 1e-12);
+  EXPECT_NEAR(c.motors[1].friction_peak_nm, 0.6, 1e-12);
+  EXPECT_NEAR(c.motors[0].dob_peak_nm, 1.0, 1e-12);
+  EXPECT_NEAR(c.motors[0].dob_rms_nm, 1.0, 1e-12);
+  EXPECT_NEAR(c.motors[1].dob_rms_nm, 0.5, 1e-12);
+  tr.tau_dob.clear();
+  EXPECT_THROW((void)ex::friction_vs_dob_magnitudes(ex::FvdCase::step10, s, tr), std::invalid_argument);
+}
+
+TEST(Requirements, FixedVsFloatTolerance) {
+  auto runs = runs_like_thesis();
+  auto reqs = ex::evaluate_requirements(runs, 60);
+  EXPECT_TRUE(by_id(reqs, "R4").reproduced) << by_id(reqs, "R4").evidence;
+  EXPECT_TRUE(by_id(reqs, "R3").reproduced) << by_id(reqs, "R3").evidence;
+  EXPECT_TRUE(by_id(reqs, "R1").reproduced) << by_id(reqs, "R1").evidence;
+  EXPECT_TRUE(by_id(reqs, "R2").reproduced);  // 0.2 deg <= 5 % of 5 deg
+  // A fixed-point RMS 0.03 deg off a 0.5 deg float RMS: outside max(5 % = 0.025, 0.02).
+  for (auto& k : runs) {
+    if (k.spec.scalar == ex::Scalar::fixed && k.spec.controller == Controller::frs_fc &&
+        k.spec.direction == Direction::a && k.spec.reference == ex::Reference::step)
+      k.metrics.rms_error_deg += 0.03;
+  }
+  reqs = ex::evaluate_requirements(runs, 60);
+  EXPECT_FALSE(by_id(reqs, "R4").reproduced);
+  EXPECT_NE(by_id(reqs, "R4").evidence.find("rms_error_deg"), std::string::npos);
+}

@@ -1,0 +1,9 @@
+# Every tests/firmware/test_*.cpp is one unit-test executable against
+# firmware/params and the emulated flash.
+file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+find_package(Threads REQUIRED)
+foreach(src IN LISTS unit_tests)
+  get_filename_component(name ${src} NAME_WE)
+  phalanx_add_test(firmware_${name} SOURCES ${src}
+    LIBS phalanx_firmware_params phalanx_flash_emulated Threads::Threads LABELS unit)
+endforeach()
