@@ -53,6 +53,7 @@ else()
   if(PHALANX_BOARD MATCHES "^qemu_")
     add_subdirectory(board/qemu_common)
     add_subdirectory(board/${PHALANX_BOARD})
+    add_subdirectory(board/sim)  # the plant core only (plant in the loop)
     add_subdirectory(tests/target)
   elseif(PHALANX_BOARD STREQUAL "finger_g474")
     # Written by the board's engineer; until it exists this build is empty.

@@ -1,2 +1,4 @@
 # firmware/: the finger application, board-agnostic.
 add_subdirectory(params)
+add_subdirectory(identify)
+add_subdirectory(app)

@@ -1,20 +1,11 @@
 #include "board/sim/finger_plant.hpp"
 
+// Target-safe (see the header): no exceptions, no heap, no file I/O.
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
-#include <string>
-
-#include <Eigen/LU>
-
-#include "board/sim/param_file.hpp"
 
 namespace phalanx::sim {
-
-PlantParams default_plant_params() { return PlantParams{}; }
-
-PlantParams load_plant_file(const std::filesystem::path& path) { return read_param_file<PlantParams>(path); }
 
 namespace {
 
@@ -73,11 +64,12 @@ Eigen::Vector3d FingerPlant::motor_from_joint(const Eigen::Vector3d& theta) {
 // Construction, reset
 // ---------------------------------------------------------------------------
 
+std::optional<FingerPlant> FingerPlant::create(const PlantParams& params) {
+  if (!params.validate().ok()) return std::nullopt;
+  return FingerPlant(params);
+}
+
 FingerPlant::FingerPlant(const PlantParams& params) : p_(params) {
-  const Validation v = p_.validate();
-  if (!v.ok()) {
-    throw std::invalid_argument("PlantParams: " + std::string(v.field) + ": " + std::string(v.reason));
-  }
   const InertiaParams& in = p_.inertia;
   link_inertia_ = {in.link_dist, in.link_abd, in.link_flex};
   const Eigen::Matrix3d j = jacobian();

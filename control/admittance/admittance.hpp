@@ -34,7 +34,7 @@ struct AdmittanceConfig {
   float max_deflection = 0.35F;   // rad
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"enabled", "", 0.0F, 1.0F, "admittance (compliance) on"}, self.enabled);
     v(ParamMeta{"stiffness_abd", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, abduction"}, self.stiffness_abd);
     v(ParamMeta{"stiffness_flex", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, flexion"}, self.stiffness_flex);

@@ -13,8 +13,11 @@
 //         breakaway slip carries the motor past its target (slip ~
 //         2 (tau_s - c) / K with K ~ In (k w2 + g (k + w2))). Measured on
 //         the simulated thumb at omega = 60, FRS+FC, 16 runs: the largest
-//         steady-state error is 0.065 deg at g = 4 omega and 0.031 deg at
-//         g = 8 omega. dob_max keeps g ts <= 0.6 at 1 kHz.
+//         steady-state error is 0.065 deg at g = 4 omega, 0.031 deg at
+//         g = 8 omega and 0.016 deg at g = 12 omega. The residual hunting
+//         also decides how well two builds agree (float and Q16 land on
+//         different stick points): largest difference 0.028 deg at 8 omega,
+//         0.015 deg at 12 omega. dob_max keeps g ts <= 0.8 at 1 kHz.
 //   distal (motor 1): the same rule with its own inertia.
 //
 // Friction compensation and limits are left as they are in `base`.
@@ -24,12 +27,12 @@
 namespace phalanx::control {
 
 struct BandwidthTuning {
-  float omega = 60.0F;       // nominal closed-loop bandwidth (rad/s)
-  float dob_ratio = 8.0F;    // g / omega
-  float dob_max = 600.0F;    // rad/s: g ts <= 0.6 at 1 kHz
+  float omega = 120.0F;      // nominal closed-loop bandwidth (rad/s)
+  float dob_ratio = 12.0F;   // g / omega
+  float dob_max = 800.0F;    // rad/s: g ts <= 0.8 at 1 kHz
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"omega", "rad/s", 1.0F, 500.0F, "nominal closed-loop bandwidth"}, self.omega);
     v(ParamMeta{"dob_ratio", "", 1.0F, 20.0F, "DOB cut-off over bandwidth"}, self.dob_ratio);
     v(ParamMeta{"dob_max", "rad/s", 10.0F, 3000.0F, "largest DOB cut-off"}, self.dob_max);

@@ -37,7 +37,9 @@ class FingerController {
     if (const auto v = next.pd_distal_.configure(cfg.pd.distal); !v.ok()) return v;
     for (int j = 0; j < 3; ++j) {
       const auto uj = static_cast<std::size_t>(j);
-      if (const auto v = next.friction_[uj].configure(cfg.friction[uj]); !v.ok()) return v;
+      FrictionCompensatorConfig fc = cfg.friction[uj];
+      fc.enabled = true;  // always evaluated (telemetry, the §5.2 study); applied when cfg says so
+      if (const auto v = next.friction_[uj].configure(fc); !v.ok()) return v;
       DisturbanceObserverConfig tdob = cfg.torque_observer.observer;
       tdob.nominal = j == 0 ? cfg.frs_distal.nominal_inertia_1
                             : (j == 1 ? cfg.frs_base.nominal_inertia_2 : cfg.frs_base.nominal_inertia_3);
@@ -98,7 +100,7 @@ class FingerController {
     Vec3<T> tau_extra;
     for (int j = 0; j < 3; ++j) {
       const auto uj = static_cast<std::size_t>(j);
-      out.tau_friction(j) = friction_[uj].update(m.qdot(j), q_ref_dot(j));
+      out.tau_friction(j) = friction_[uj].update(m.qdot(j), q_ref_dot(j), q_ref(j) - m.q(j));
       tau_extra(j) = (friction_enabled_[uj] ? out.tau_friction(j) : T(0)) +
                      (torque_dob_feedback_ ? out.tau_disturbance(j) : T(0));
     }

@@ -25,7 +25,7 @@ struct ActuatorConfig {
   float pwm_max = 1.0F;  // duty limit (normalised)
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"kt", "N m", 0.01F, 100.0F, "torque per unit duty on the output side"}, self.kt);
     v(ParamMeta{"pwm_max", "", 0.0F, 1.0F, "duty limit"}, self.pwm_max);
   }
@@ -38,7 +38,7 @@ struct PdBaselineConfig {
   PdConfig distal;
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v.group("base", self.base);
     v.group("distal", self.distal);
   }
@@ -52,7 +52,7 @@ struct FrsDistalConfig {
   float nominal_inertia_1 = 2.0e-3F;  // kg m^2, output side
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v.group("function", self.function);
     v(ParamMeta{"nominal_inertia_1", "kg m^2", 1.0e-5F, 0.1F, "nominal inertia of motor 1 (output side)"},
       self.nominal_inertia_1);
@@ -68,7 +68,7 @@ struct TorqueObserverConfig {
   DisturbanceObserverConfig observer;
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"feedback", "", 0.0F, 1.0F, "feed the torque DOB estimate back"}, self.feedback);
     v.group("observer", self.observer);
   }
@@ -88,7 +88,7 @@ struct FingerControllerConfig {
   TorqueObserverConfig torque_observer;
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"sample_period", "s", 1.0e-4F, 1.0e-2F, "control period"}, self.sample_period);
     v(ParamMeta{"kind", "", 0.0F, 1.0F, "base and distal controller", kControllerKindNames, 2}, self.kind);
     v.group("actuator", self.actuator);

@@ -69,17 +69,24 @@ class Fixed {
   [[nodiscard]] static constexpr Fixed epsilon() { return from_raw(1); }
 
   // --- arithmetic (all saturating) -------------------------------------
+  // + and - in 32 bits with the overflow flag (adds/subs + one conditional
+  // select on ARM) instead of a 64-bit sum and two 64-bit compares: the same
+  // saturated result, a third of the instructions on a Cortex-M3.
   [[nodiscard]] friend constexpr Fixed operator+(Fixed a, Fixed b) {
-    return from_raw(saturate(wide_type{a.raw_} + wide_type{b.raw_}));
+    raw_type r = 0;
+    if (__builtin_add_overflow(a.raw_, b.raw_, &r)) return a.raw_ < 0 ? lowest() : max();
+    return from_raw(r);
   }
   [[nodiscard]] friend constexpr Fixed operator-(Fixed a, Fixed b) {
-    return from_raw(saturate(wide_type{a.raw_} - wide_type{b.raw_}));
+    raw_type r = 0;
+    if (__builtin_sub_overflow(a.raw_, b.raw_, &r)) return a.raw_ < 0 ? lowest() : max();
+    return from_raw(r);
   }
   [[nodiscard]] friend constexpr Fixed operator-(Fixed a) { return from_raw(saturate(-wide_type{a.raw_})); }
   [[nodiscard]] friend constexpr Fixed operator+(Fixed a) { return a; }
   [[nodiscard]] friend constexpr Fixed operator*(Fixed a, Fixed b) {
     // Round to nearest, ties away from zero: symmetric for +x and -x.
-    return from_raw(saturate(round_shift(wide_type{a.raw_} * wide_type{b.raw_})));
+    return from_raw(round_shift_saturate(wide_mul(a.raw_, b.raw_)));
   }
   [[nodiscard]] friend constexpr Fixed operator/(Fixed a, Fixed b) {
     if (b.raw_ == 0) {
@@ -93,8 +100,8 @@ class Fixed {
   /// a * b + c with one rounding (to nearest, ties away from zero) and one
   /// saturation: the building block of dot products and filters. <= 0.5 LSB.
   [[nodiscard]] friend constexpr Fixed mul_add(Fixed a, Fixed b, Fixed c) {
-    const wide_type p = wide_type{a.raw_} * wide_type{b.raw_} + wide_type{c.raw_} * wide_type{one_raw};
-    return from_raw(saturate(round_shift(p)));
+    const wide_type p = wide_mul(a.raw_, b.raw_) + wide_type{c.raw_} * wide_type{one_raw};
+    return from_raw(round_shift_saturate(p));
   }
   /// num / den rounded to nearest (ties away from zero), saturating; den == 0
   /// follows the division-by-zero rule. For constants: Q16::from_ratio(1, 3).
@@ -121,10 +128,41 @@ class Fixed {
     constexpr wide_type lo = std::numeric_limits<raw_type>::min();
     return static_cast<raw_type>(v > hi ? hi : (v < lo ? lo : v));
   }
-  /// p / 2^F rounded to nearest, ties away from zero. |p| <= 2^62 + 2^61.
-  static constexpr wide_type round_shift(wide_type p) {
+  /// p / 2^F rounded to nearest, ties away from zero, then saturated to 32
+  /// bits; |p| <= 2^62 + 2^61. Branch-free rounding: for p < 0,
+  /// -((-p + half) >> F) == (p + half - 1) >> F (the floor of
+  /// (p + half - 1) / 2^F is the ceiling of (p - half) / 2^F), and p >> 63 is
+  /// -1 exactly for p < 0 (arithmetic shift, C++20).
+  /// Saturation on the two 32-bit halves: the result
+  /// q >> F fits in 32 bits iff the high word's bits from F-1 up are all
+  /// copies of its sign, i.e. (hi >> (F-1)) == (hi >> 31); then it is
+  /// (lo >> F) | (hi << (32-F)). No 64-bit shift or compare (which cost a
+  /// Cortex-M3 a dozen instructions per product).
+  static constexpr raw_type round_shift_saturate(wide_type p) {
     constexpr wide_type half = wide_type{1} << (FracBits - 1);
-    return p >= 0 ? (p + half) >> FracBits : -((-p + half) >> FracBits);
+    const wide_type q = p + half + (p >> 63);
+    const auto hi = static_cast<std::int32_t>(q >> 32);
+    const auto lo = static_cast<std::uint32_t>(static_cast<std::uint64_t>(q));
+    if ((hi >> (FracBits - 1)) != (hi >> 31)) {
+      return hi < 0 ? std::numeric_limits<raw_type>::min() : std::numeric_limits<raw_type>::max();
+    }
+    return static_cast<raw_type>((lo >> FracBits) | (static_cast<std::uint32_t>(hi) << (32 - FracBits)));
+  }
+  /// The full 64-bit product of two raw values. GCC for ARMv7-M does not
+  /// always see the sign extensions through the overflow checks of + and -
+  /// and then builds the product from umull + two mla; at run time on
+  /// Thumb-2 this is one smull (the same value), in constant evaluation
+  /// plain C++.
+  static constexpr wide_type wide_mul(raw_type a, raw_type b) {
+#if defined(__arm__) && defined(__thumb2__)
+    if (!std::is_constant_evaluated()) {
+      std::uint32_t lo = 0;
+      std::int32_t hi = 0;
+      asm("smull %0, %1, %2, %3" : "=&r"(lo), "=&r"(hi) : "r"(a), "r"(b));
+      return static_cast<wide_type>((static_cast<std::uint64_t>(static_cast<std::uint32_t>(hi)) << 32) | lo);
+    }
+#endif
+    return wide_type{a} * wide_type{b};
   }
   template <typename F>
   static constexpr raw_type from_floating(F value) {

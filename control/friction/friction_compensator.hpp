@@ -34,6 +34,21 @@
 // The viscous term b v with the measured velocity cancels the plant's viscous
 // damping; with b identified correctly that is neutral, not destabilising.
 // The limit tau_max caps over-compensation at stiction (Le Tien et al.).
+//
+// Standstill near the target (error window): even with the dead band, a
+// measured-velocity Coulomb term excites a limit cycle where the loop has
+// integral action (the FRS observers) and the plant has stiction above its
+// Coulomb level. Stuck short of the target, the integral builds torque up to
+// breakaway; the motor jumps, the measured velocity leaves the dead band and
+// the compensation adds a full c on top of the stored torque; the motor
+// overshoots, sticks on the other side, and the cycle repeats (on the
+// simulated thumb, FRS+FC: 0.14-0.31 deg steady-state error against 0.003
+// without FC). So the measured-velocity branch is scaled by
+// min(1, |position error| / error_window): in full force during a move, it
+// fades out as the motor arrives and is zero on target, where the loop's own
+// integral action finishes the job alone. The reference-velocity branch is
+// feedforward and needs no gate: it falls to zero when the reference stops.
+// error_window = 0 disables the gate.
 #include <array>
 #include <cstdint>
 #include <string_view>
@@ -58,9 +73,10 @@ struct FrictionCompensatorConfig {
   float v_full = 0.2F;   // rad/s
   float tau_max = 1.0F;  // N m
   VelocitySource source = VelocitySource::hybrid;
+  float error_window = 0.05F;  // rad (2.9 deg)
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"enabled", "", 0.0F, 1.0F, "friction compensation on"}, self.enabled);
     v(ParamMeta{"b", "N m s/rad", 0.0F, 10.0F, "viscous coefficient"}, self.b);
     v(ParamMeta{"c", "N m", 0.0F, 10.0F, "Coulomb torque"}, self.c);
@@ -70,6 +86,9 @@ struct FrictionCompensatorConfig {
     v(ParamMeta{"source", "", 0.0F, 2.0F, "velocity used: measured, reference or hybrid",
                 velocity_source_names.data(), static_cast<std::uint8_t>(velocity_source_names.size())},
       self.source);
+    v(ParamMeta{"error_window", "rad", 0.0F, 1.0F,
+                "measured-velocity Coulomb term fades out inside this position error (0: off)"},
+      self.error_window);
   }
 
   [[nodiscard]] Validation validate() const {
@@ -101,6 +120,8 @@ class FrictionCompensator {
     inv_width_ = T(inv_width);
     tau_max_ = T(cfg.tau_max);
     source_ = cfg.source;
+    gate_on_ = cfg.error_window > 0.0F;
+    inv_window_ = T(gate_on_ ? 1.0F / cfg.error_window : 0.0F);
     return Validation::pass();
   }
 
@@ -112,14 +133,16 @@ class FrictionCompensator {
     return v < T(0) ? T(-r) : r;
   }
 
-  /// Compensation torque (N m) from the measured and reference velocities (rad/s).
-  [[nodiscard]] T update(T v_measured, T v_reference) const {
+  /// Compensation torque (N m) from the measured and reference velocities
+  /// (rad/s) and the motor's position error q_ref - q (rad, for the gate).
+  [[nodiscard]] T update(T v_measured, T v_reference, T position_error) const {
     if (!enabled_) return T(0);
+    const T gate = gate_on_ ? math::min(T(math::abs(position_error) * inv_window_), T(1)) : T(1);
     T v = v_measured;
     T r = T(0);
     switch (source_) {
       case VelocitySource::measured:
-        r = ramp(v_measured);
+        r = gate * ramp(v_measured);
         break;
       case VelocitySource::reference:
         v = v_reference;
@@ -127,7 +150,7 @@ class FrictionCompensator {
         break;
       case VelocitySource::hybrid:
       default: {
-        const T rm = ramp(v_measured);
+        const T rm = gate * ramp(v_measured);
         const T rr = ramp(v_reference);
         if (math::abs(rr) < math::abs(rm)) {
           r = rm;
@@ -153,6 +176,8 @@ class FrictionCompensator {
   T inv_width_ = T(1);
   T tau_max_ = T(0);
   VelocitySource source_ = VelocitySource::hybrid;
+  bool gate_on_ = false;
+  T inv_window_ = T(0);
 };
 
 }  // namespace phalanx::control

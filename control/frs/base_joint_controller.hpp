@@ -17,7 +17,7 @@ struct FrsBaseJointConfig {
   float nominal_inertia_3 = 2.0e-3F;  // In of motor 3, output side (kg m^2)
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v.group("abduction", self.abduction);
     v.group("flexion", self.flexion);
     v(ParamMeta{"nominal_inertia_2", "kg m^2", 1.0e-5F, 0.1F, "nominal inertia of motor 2 (output side)"},

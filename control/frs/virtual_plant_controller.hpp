@@ -40,7 +40,7 @@ struct VirtualPlantConfig {
   float dob_cutoff = 240.0F;  // g: function-space DOB cut-off (rad/s)
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"w_velocity", "", 0.05F, 20.0F, "w1, weight of the function velocity in the auxiliary error"},
       self.w_velocity);
     v(ParamMeta{"w_position", "rad/s", 0.0F, 2000.0F, "w2, weight of the function in the auxiliary error"},

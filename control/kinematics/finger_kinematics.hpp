@@ -46,7 +46,7 @@ struct FingerGeometryConfig {
   float motor1_ratio = 1.0F;     // theta_dist / q1
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"proximal", "m", 0.001F, 0.5F, "proximal link length"}, self.proximal);
     v(ParamMeta{"medial", "m", 0.001F, 0.5F, "medial link length"}, self.medial);
     v(ParamMeta{"distal", "m", 0.001F, 0.5F, "distal link length (to the fingertip)"}, self.distal);

@@ -21,7 +21,7 @@ struct JointLimitsConfig {
   float torque_max = 2.5F;        // N m
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     constexpr float pi = 3.14159265F;
     v(ParamMeta{"dist_min", "rad", -pi, pi, "lower limit of the coupled distal joints"}, self.dist_min);
     v(ParamMeta{"dist_max", "rad", -pi, pi, "upper limit of the coupled distal joints"}, self.dist_max);

@@ -56,7 +56,7 @@ struct DisturbanceObserverConfig {
   float sample_period = 1.0e-3F;  // ts, s
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"cutoff", "rad/s", 0.1F, 1.0e4F, "observer cut-off g of Q = g/(s+g)"}, self.cutoff);
     v(ParamMeta{"nominal", "", 1.0e-6F, 100.0F, "nominal inertia N of N sdot = u - d (kg m^2, or 1)"},
       self.nominal);

@@ -9,7 +9,7 @@
 //   struct Config {
 //     float kp = 7.2F;   // default lives on the field
 //     bool enabled = true;
-//     template <class Self, class V> static void visit_params(Self& self, V& v) {
+//     template <class Self, class V> static constexpr void visit_params(Self& self, V& v) {
 //       v(ParamMeta{"kp", "N m/rad", 0.0F, 1.0e3F, "proportional gain"}, self.kp);
 //       v(ParamMeta{"enabled", "", 0.0F, 1.0F, "compensation on"}, self.enabled);
 //       v.group("sub", self.sub);                       // nested Config
@@ -18,8 +18,8 @@
 //   };
 //
 // Self is Config or const Config, so one visitor serves reading and writing.
-// Field types: float, bool, and enums declared with PHALANX_PARAM_ENUM
-// (stored as their underlying integer, range = [0, count-1], names in choices).
+// Field types: float, bool, and enums
+// (range = [0, count-1], names in ParamMeta::choices).
 #include <cstdint>
 #include <string_view>
 #include <type_traits>

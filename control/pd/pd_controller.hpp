@@ -20,7 +20,7 @@ struct PdConfig {
   }
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"kp", "N m/rad", 0.0F, 1000.0F, "proportional gain"}, self.kp);
     v(ParamMeta{"kd", "N m s/rad", 0.0F, 100.0F, "derivative gain"}, self.kd);
   }

@@ -29,7 +29,7 @@ struct BlendedTrajectoryConfig {
   float accel_fraction = 0.25F;  // of duration spent accelerating, in (0, 0.5]
 
   template <class Self, class V>
-  static void visit_params(Self& self, V& v) {
+  static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"duration", "s", 0.01F, 60.0F, "time from start to end of the move"}, self.duration);
     v(ParamMeta{"accel_fraction", "", 0.01F, 0.5F, "fraction of the duration spent accelerating (same decelerating)"},
       self.accel_fraction);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "board/sim/thumb_controller_defaults.hpp"
 #include "control/finger/bandwidth_tuning.hpp"
 #include "control/finger/finger_controller.hpp"
 #include "control/fixed/fixed.hpp"
@@ -69,7 +70,7 @@ RunTrace run_typed(const RunSpec& spec, const sim::PlantParams& plant_params,
   if (const auto v = controller.configure(cfg); !v.ok()) {
     throw std::invalid_argument("controller parameter " + std::string(v.field) + ": " + std::string(v.reason));
   }
-  sim::FingerPlant plant(plant_params);
+  sim::FingerPlant plant = sim::make_plant(plant_params);
   const Eigen::Vector3d start(setup.start_dist_deg * kDegToRad, setup.start_abd_deg * kDegToRad,
                               setup.start_flex_deg * kDegToRad);
   plant.reset(start);
@@ -133,21 +134,7 @@ RunTrace run_typed(const RunSpec& spec, const sim::PlantParams& plant_params,
 
 }  // namespace
 
-control::FingerControllerConfig thumb_controller_defaults() {
-  control::FingerControllerConfig cfg;
-  // Table 2.5 (the thesis's routine, I fixed at 2e-3 kg m^2).
-  cfg.friction[1].b = 0.3900F;
-  cfg.friction[1].c = 0.3241F;
-  cfg.friction[2].b = 0.4243F;
-  cfg.friction[2].c = 0.5344F;
-  // Motor 1 was not identified in the thesis: the plant's nominal values.
-  const sim::PlantParams plant = sim::default_plant_params();
-  cfg.friction[0].b = static_cast<float>(plant.friction.motor1.b);
-  cfg.friction[0].c = static_cast<float>(plant.friction.motor1.c);
-  cfg.actuator.kt = static_cast<float>(plant.actuator.kt);
-  cfg.actuator.pwm_max = static_cast<float>(plant.actuator.pwm_max);
-  return cfg;
-}
+control::FingerControllerConfig thumb_controller_defaults() { return sim::thumb_controller_defaults(); }
 
 control::FingerControllerConfig controller_for(const RunSpec& spec, const control::FingerControllerConfig& base) {
   control::BandwidthTuning tuning;

@@ -3,7 +3,7 @@
 // against the finger controller (control/finger), in float or Q16, at the
 // controller's sample period. This is the host twin of the firmware loop:
 // sense -> step -> actuate, once per period, nothing else.
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 #include "control/finger/finger_controller_config.hpp"
 #include "host_tools/experiment/run_spec.hpp"
 #include "host_tools/experiment/run_trace.hpp"
@@ -21,6 +21,7 @@ struct ClosedLoopSetup {
 /// The thumb's controller parameter set as the thesis identified it: friction
 /// compensation from table 2.5 (motors 2 and 3; motor 1 from the plant's
 /// nominal values), nominal inertia 2e-3 kg m^2, duty limits from the plant.
+/// = sim::thumb_controller_defaults() (board/sim/thumb_controller_defaults.hpp).
 [[nodiscard]] control::FingerControllerConfig thumb_controller_defaults();
 
 /// The controller parameter set a run uses: `base` tuned to the run's

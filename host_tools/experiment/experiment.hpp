@@ -27,7 +27,7 @@ struct ExperimentOptions {
   std::filesystem::path out_dir = "out/experiment";
   std::optional<std::filesystem::path> plant_file;  // recorded in the report; loading is the caller's
   nlohmann::json plant = nlohmann::json::object();  // the plant parameters used, written under "plant"
-  double bandwidth_rad_s = 60;                      // default bandwidth of the main runs and the §5.2 cases
+  double bandwidth_rad_s = kDefaultBandwidth_rad_s;                      // default bandwidth of the main runs and the §5.2 cases
   std::vector<Controller> controllers{std::begin(kAllControllers), std::end(kAllControllers)};
   std::vector<Direction> directions{std::begin(kAllDirections), std::end(kAllDirections)};
   std::vector<Reference> references{std::begin(kAllReferences), std::end(kAllReferences)};

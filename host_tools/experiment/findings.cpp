@@ -308,7 +308,8 @@ std::vector<Finding> evaluate_friction_vs_dob(const FrictionVsDobResult& fvd) {
       for (const auto& m : k->motors) {
         const bool similar = m.dob_rms_nm <= kSimilarRatio * m.friction_rms_nm &&
                              m.friction_rms_nm <= kSimilarRatio * m.dob_rms_nm;
-        ch.check(similar, mm(m) + " (similar: RMS ratio within [1/2, 2])");
+        ch.check(similar, mm(m) + " (similar: RMS ratio within [1/2, 2])" +
+                              (m.friction_peak_nm > kZeroTorque_nm ? "" : " [friction module output identically zero]"));
       }
     }
     out.push_back(ch.finish("P1", "external torque (finger held, moved by hand): friction module and torque DOB "
@@ -345,6 +346,13 @@ std::vector<Finding> evaluate_friction_vs_dob(const FrictionVsDobResult& fvd) {
         ch.missing(std::string(to_string(c)) + " case");
       } else {
         for (const auto& m : k->motors) {
+          if (!(m.friction_peak_nm > kZeroTorque_nm)) {
+            // The model's output must be computed (for telemetry) with FC off;
+            // an identically zero module output would make this check pass vacuously.
+            ch.missing(std::string(to_string(c)) + " motor " + std::to_string(m.motor) +
+                       ": friction module output identically zero with FC off (model not evaluated), " + mm(m));
+            continue;
+          }
           ch.check(m.dob_rms_nm > m.friction_rms_nm,
                    std::string(to_string(c)) + " " + mm(m) + " (DOB RMS > friction RMS)");
         }

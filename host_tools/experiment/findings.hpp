@@ -37,6 +37,9 @@ inline constexpr double kAlikeRel = 0.25;
 inline constexpr double kSimilarRatio = 2.0;
 /// P2 "much larger": peak of the DOB >= 2 x peak of the friction module.
 inline constexpr double kMuchLargerFactor = 2.0;
+/// P1/P4: a friction-module output whose peak is below this is "identically
+/// zero" (the model was not evaluated); P4 is then not evaluated rather than passed.
+inline constexpr double kZeroTorque_nm = 1e-9;
 /// R4: Q-format metrics within max(5 %, absolute tolerance) of float.
 inline constexpr double kFixedRel = 0.05;
 inline constexpr double kFixedAbs_deg = 0.02;

@@ -15,7 +15,7 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
 
 std::string num(double v, int digits) {
   if (std::isnan(v)) return "–";
@@ -121,9 +121,9 @@ fs::path plot_dir(const fs::path& dir) { return dir / "plots"; }
 
 }  // namespace
 
-nlohmann::json to_json(const RunResult& r) {
+nlohmann::ordered_json to_json(const RunResult& r) {
   const RunMetrics& m = r.metrics;
-  nlohmann::json j;
+  nlohmann::ordered_json j;
   j["controller"] = std::string(to_string(r.spec.controller));
   j["direction"] = std::string(to_string(r.spec.direction));
   j["reference"] = std::string(to_string(r.spec.reference));
@@ -142,7 +142,7 @@ nlohmann::json to_json(const RunResult& r) {
   return j;
 }
 
-nlohmann::json to_json(const Finding& f) {
+nlohmann::ordered_json to_json(const Finding& f) {
   return {{"id", f.id},
           {"statement", f.statement},
           {"evaluated", f.evaluated},
@@ -150,10 +150,10 @@ nlohmann::json to_json(const Finding& f) {
           {"evidence", f.evidence}};
 }
 
-nlohmann::json to_json(const FrictionVsDobResult& r) {
-  nlohmann::json cases = nlohmann::json::array();
+nlohmann::ordered_json to_json(const FrictionVsDobResult& r) {
+  nlohmann::ordered_json cases = nlohmann::ordered_json::array();
   for (const auto& c : r.cases) {
-    nlohmann::json motors = nlohmann::json::array();
+    nlohmann::ordered_json motors = nlohmann::ordered_json::array();
     for (const auto& m : c.motors) {
       motors.push_back({{"motor", m.motor},
                         {"friction_peak_nm", number_or_null(m.friction_peak_nm)},
@@ -178,18 +178,18 @@ nlohmann::json to_json(const FrictionVsDobResult& r) {
   return {{"cases", cases}};
 }
 
-nlohmann::json results_json(const ExperimentResult& r) {
-  nlohmann::json j;
-  j["plant"] = r.plant;
+nlohmann::ordered_json results_json(const ExperimentResult& r) {
+  nlohmann::ordered_json j;
+  j["plant"] = nlohmann::ordered_json(r.plant);  // keys as the plant writes them (sorted)
   j["plant_source"] = r.plant_source;
-  j["runs"] = nlohmann::json::array();
+  j["runs"] = nlohmann::ordered_json::array();
   for (const auto& k : r.runs) j["runs"].push_back(to_json(k));
-  j["sweep"] = nlohmann::json::array();
+  j["sweep"] = nlohmann::ordered_json::array();
   for (const auto& k : r.sweep) j["sweep"].push_back(to_json(k));
   j["friction_vs_dob"] = to_json(r.friction_vs_dob);
-  j["findings"] = nlohmann::json::array();
+  j["findings"] = nlohmann::ordered_json::array();
   for (const auto& f : r.findings) j["findings"].push_back(to_json(f));
-  j["requirements"] = nlohmann::json::array();
+  j["requirements"] = nlohmann::ordered_json::array();
   for (const auto& f : r.requirements) j["requirements"].push_back(to_json(f));
   j["failures"] = r.failures;
   return j;

@@ -17,7 +17,7 @@ namespace phalanx::experiment {
 struct ExperimentResult {
   nlohmann::json plant = nlohmann::json::object();  // the plant parameters used
   std::string plant_source = "built-in defaults";   // the plant file, or "built-in defaults"
-  double bandwidth_rad_s = 60;                       // the default bandwidth of `runs`
+  double bandwidth_rad_s = kDefaultBandwidth_rad_s;                       // the default bandwidth of `runs`
   std::vector<RunResult> runs;                       // controllers x directions x references x scalars
   std::vector<RunResult> sweep;                      // bandwidth sweep (a and c, step, float)
   FrictionVsDobResult friction_vs_dob;               // §5.2
@@ -26,11 +26,11 @@ struct ExperimentResult {
   std::vector<std::string> failures;                 // runs that threw: "name: reason"
 };
 
-[[nodiscard]] nlohmann::json to_json(const RunResult& r);
-[[nodiscard]] nlohmann::json to_json(const Finding& f);
-[[nodiscard]] nlohmann::json to_json(const FrictionVsDobResult& r);
+[[nodiscard]] nlohmann::ordered_json to_json(const RunResult& r);
+[[nodiscard]] nlohmann::ordered_json to_json(const Finding& f);
+[[nodiscard]] nlohmann::ordered_json to_json(const FrictionVsDobResult& r);
 /// {"plant", "runs", "sweep", "friction_vs_dob", "findings", "requirements", "failures"}.
-[[nodiscard]] nlohmann::json results_json(const ExperimentResult& r);
+[[nodiscard]] nlohmann::ordered_json results_json(const ExperimentResult& r);
 [[nodiscard]] std::string report_markdown(const ExperimentResult& r, bool with_plots);
 
 /// Plot data of one tracking run: DIR/plots/<run_name>.dat with columns

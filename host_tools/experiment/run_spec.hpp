@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "control/finger/bandwidth_tuning.hpp"
+
 namespace phalanx::experiment {
 
 enum class Controller { pd, pd_fc, frs, frs_fc };
@@ -69,12 +71,16 @@ template <>
 /// The commanded unit vector rotated by +90 deg: (-u_flex, u_abd) in (abd, flex).
 [[nodiscard]] Eigen::Vector2d cross_unit(Direction d);
 
+/// The experiment's default nominal bandwidth: the controller's own default
+/// (control/finger/bandwidth_tuning.hpp), where the comparison is made.
+inline constexpr double kDefaultBandwidth_rad_s = static_cast<double>(control::BandwidthTuning{}.omega);
+
 struct RunSpec {
   Controller controller = Controller::frs_fc;
   Direction direction = Direction::a;
   Reference reference = Reference::step;
   Scalar scalar = Scalar::float32;
-  double bandwidth_rad_s = 60;      // nominal closed-loop bandwidth of PD and FRS alike
+  double bandwidth_rad_s = kDefaultBandwidth_rad_s;  // nominal closed-loop bandwidth of PD and FRS alike
   double amplitude_deg = 5;         // commanded displacement along direction_unit
   double duration_s = 5;            // length of the run
   double move_start_s = 0.5;        // step time, or start of the blended motion

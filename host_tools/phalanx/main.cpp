@@ -24,7 +24,7 @@
 #include "host_tools/experiment/run_spec.hpp"
 
 #if defined(PHALANX_HAVE_SIM)
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 #include "board/sim/param_file.hpp"
 #include "host_tools/experiment/closed_loop.hpp"
 #endif
@@ -56,7 +56,7 @@ bool parse_names(const std::vector<std::string>& names, const char* what, std::v
 struct ExperimentArgs {
   std::string plant;
   std::string out = "out/experiment";
-  double bandwidth = 60;
+  double bandwidth = ex::kDefaultBandwidth_rad_s;
   std::vector<std::string> controllers, directions, references, scalars;
   bool no_plots = false;
   bool no_sweep = false;

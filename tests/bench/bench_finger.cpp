@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 #include "control/finger/bandwidth_tuning.hpp"
 #include "control/finger/finger_controller.hpp"
 #include "host_tools/experiment/closed_loop.hpp"
@@ -61,7 +61,7 @@ void BM_SimulatedSecond(benchmark::State& state) {
   const int periods = static_cast<int>(1.0 / dt + 0.5);
   control::FingerController<T> controller;
   if (!controller.configure(cfg).ok()) state.SkipWithError("configure failed");
-  phalanx::sim::FingerPlant plant(phalanx::sim::default_plant_params());
+  phalanx::sim::FingerPlant plant = phalanx::sim::make_plant(phalanx::sim::default_plant_params());
   control::FingerReference<T> ref;
   ref.theta << T(0.35F), T(0.0F), T(0.6F);
   for (auto _ : state) {

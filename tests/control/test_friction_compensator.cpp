@@ -12,6 +12,12 @@ using namespace phalanx::control;
 using namespace phalanx::test;
 
 namespace {
+
+/// A position error far outside the error window: the gate is fully open.
+template <class T>
+T kFar() {
+  return T(1.0F);
+}
 FrictionCompensatorConfig cfg(VelocitySource src) {
   FrictionCompensatorConfig c{};
   c.b = 0.4F;
@@ -82,9 +88,9 @@ TYPED_TEST(FrictionComp, MeasuredSource) {
   const auto f = this->make(VelocitySource::measured);
   const double e = this->eps;
   for (double v : {-0.3, -0.11, -0.05, -0.01, 0.0, 0.01, 0.05, 0.11, 0.3}) {
-    EXPECT_NEAR(D(f.update(S<T>(v), S<T>(0.7))), expected(v), e) << v;
+    EXPECT_NEAR(D(f.update(S<T>(v), S<T>(0.7), kFar<T>())), expected(v), e) << v;
   }
-  EXPECT_NEAR(D(f.update(S<T>(0.11), T(0))), 0.294, e);  // 0.5*0.5 + 0.4*0.11
+  EXPECT_NEAR(D(f.update(S<T>(0.11), T(0), kFar<T>())), 0.294, e);  // 0.5*0.5 + 0.4*0.11
 }
 
 TYPED_TEST(FrictionComp, ReferenceSource) {
@@ -92,9 +98,9 @@ TYPED_TEST(FrictionComp, ReferenceSource) {
   const auto f = this->make(VelocitySource::reference);
   const double e = this->eps;
   for (double v : {-0.3, -0.11, -0.05, -0.01, 0.0, 0.01, 0.05, 0.11, 0.3}) {
-    EXPECT_NEAR(D(f.update(S<T>(-0.7), S<T>(v))), expected(v), e) << v;
+    EXPECT_NEAR(D(f.update(S<T>(-0.7), S<T>(v), kFar<T>())), expected(v), e) << v;
   }
-  EXPECT_NEAR(D(f.update(T(0), S<T>(0.11))), 0.294, e);
+  EXPECT_NEAR(D(f.update(T(0), S<T>(0.11), kFar<T>())), 0.294, e);
 }
 
 TYPED_TEST(FrictionComp, HybridPicksTheLargerRamp) {
@@ -102,33 +108,33 @@ TYPED_TEST(FrictionComp, HybridPicksTheLargerRamp) {
   const auto f = this->make(VelocitySource::hybrid);
   const double e = this->eps;
   // Reference ramp larger: reference velocity in both terms.
-  EXPECT_NEAR(D(f.update(S<T>(0.05), S<T>(0.15))), expected(0.15), e);
+  EXPECT_NEAR(D(f.update(S<T>(0.05), S<T>(0.15), kFar<T>())), expected(0.15), e);
   // Measured ramp larger.
-  EXPECT_NEAR(D(f.update(S<T>(0.15), S<T>(0.05))), expected(0.15), e);
+  EXPECT_NEAR(D(f.update(S<T>(0.15), S<T>(0.05), kFar<T>())), expected(0.15), e);
   // Both saturated ramps: tie -> reference, whose viscous term differs.
-  EXPECT_NEAR(D(f.update(S<T>(0.3), S<T>(0.25))), 0.5 + 0.4 * 0.25, e);
+  EXPECT_NEAR(D(f.update(S<T>(0.3), S<T>(0.25), kFar<T>())), 0.5 + 0.4 * 0.25, e);
   // Measured ramp 1, reference ramp 0.444: measured velocity for the viscous term.
-  EXPECT_NEAR(D(f.update(S<T>(0.3), S<T>(0.1))), 0.5 + 0.4 * 0.3, e);
+  EXPECT_NEAR(D(f.update(S<T>(0.3), S<T>(0.1), kFar<T>())), 0.5 + 0.4 * 0.3, e);
   // Commanded to rest, noise in the dead band: exactly zero.
-  EXPECT_EQ(f.update(S<T>(0.015), T(0)), T(0));
-  EXPECT_EQ(f.update(S<T>(-0.015), T(0)), T(0));
+  EXPECT_EQ(f.update(S<T>(0.015), T(0), kFar<T>()), T(0));
+  EXPECT_EQ(f.update(S<T>(-0.015), T(0), kFar<T>()), T(0));
   // Reversal: equal magnitudes of opposite sign -> reference.
-  EXPECT_NEAR(D(f.update(S<T>(0.5), S<T>(-0.5))), -0.5 - 0.2, e);
+  EXPECT_NEAR(D(f.update(S<T>(0.5), S<T>(-0.5), kFar<T>())), -0.5 - 0.2, e);
   // Moving while the reference is at rest (held finger pushed away): measured.
-  EXPECT_NEAR(D(f.update(S<T>(-0.11), T(0))), expected(-0.11), e);
+  EXPECT_NEAR(D(f.update(S<T>(-0.11), T(0), kFar<T>())), expected(-0.11), e);
 }
 
 TYPED_TEST(FrictionComp, OutputLimit) {
   using T = TypeParam;
   auto f = this->make(VelocitySource::measured);
-  EXPECT_EQ(f.update(S<T>(5.0), T(0)), S<T>(1.0));   // 0.5 + 2.0 -> 1.0
-  EXPECT_EQ(f.update(S<T>(-5.0), T(0)), S<T>(-1.0));
+  EXPECT_EQ(f.update(S<T>(5.0), T(0), kFar<T>()), S<T>(1.0));   // 0.5 + 2.0 -> 1.0
+  EXPECT_EQ(f.update(S<T>(-5.0), T(0), kFar<T>()), S<T>(-1.0));
   auto c = cfg(VelocitySource::measured);
   c.tau_max = 0.3F;
   ASSERT_TRUE(f.configure(c).ok());
-  EXPECT_NEAR(D(f.update(S<T>(0.11), T(0))), 0.294, this->eps);  // below the limit
-  EXPECT_EQ(f.update(S<T>(0.2), T(0)), S<T>(0.3));
-  EXPECT_EQ(f.update(S<T>(-0.2), T(0)), S<T>(-0.3));
+  EXPECT_NEAR(D(f.update(S<T>(0.11), T(0), kFar<T>())), 0.294, this->eps);  // below the limit
+  EXPECT_EQ(f.update(S<T>(0.2), T(0), kFar<T>()), S<T>(0.3));
+  EXPECT_EQ(f.update(S<T>(-0.2), T(0), kFar<T>()), S<T>(-0.3));
 }
 
 TYPED_TEST(FrictionComp, DeadBandRemovesChatterThatSignWouldMake) {
@@ -138,7 +144,7 @@ TYPED_TEST(FrictionComp, DeadBandRemovesChatterThatSignWouldMake) {
   double max_sign = 0.0;
   for (int k = 0; k < 100; ++k) {
     const T v = S<T>((k % 2 == 0 ? 1.0 : -1.0) * 0.015);  // quantisation noise at rest
-    const double comp = D(f.update(v, T(0))) - 0.4 * D(v);  // Coulomb part only
+    const double comp = D(f.update(v, T(0), kFar<T>())) - 0.4 * D(v);  // Coulomb part only
     max_comp = std::max(max_comp, std::fabs(comp));
     max_sign = std::max(max_sign, std::fabs(D(coulomb(v, S<T>(0.5)))));
   }
@@ -152,7 +158,7 @@ TYPED_TEST(FrictionComp, DisabledGivesZero) {
   auto c = cfg(VelocitySource::hybrid);
   c.enabled = false;
   ASSERT_TRUE(f.configure(c).ok());
-  EXPECT_EQ(f.update(S<T>(1.0), S<T>(1.0)), T(0));
+  EXPECT_EQ(f.update(S<T>(1.0), S<T>(1.0), kFar<T>()), T(0));
   EXPECT_FALSE(f.enabled());
 }
 
@@ -163,7 +169,7 @@ TYPED_TEST(FrictionComp, FailedConfigureKeepsThePreviousSet) {
   bad.v_full = 0.01F;  // below v_dead
   const Validation v = f.configure(bad);
   EXPECT_EQ(v.field, "v_full");
-  EXPECT_NEAR(D(f.update(S<T>(0.11), T(0))), 0.294, this->eps);
+  EXPECT_NEAR(D(f.update(S<T>(0.11), T(0), kFar<T>())), 0.294, this->eps);
 }
 
 TEST(FrictionCompConfig, Validation) {
@@ -207,7 +213,7 @@ TEST(FrictionCompConfig, VisitorSeesEveryFieldAndTheEnumChoices) {
   const FrictionCompensatorConfig c{};
   MetaCollector v;
   FrictionCompensatorConfig::visit_params(c, v);
-  EXPECT_EQ(v.floats, 5);
+  EXPECT_EQ(v.floats, 6);
   EXPECT_EQ(v.bools, 1);
   EXPECT_EQ(v.enums, 1);
   EXPECT_EQ(v.source_meta.name, "source");
@@ -218,3 +224,30 @@ TEST(FrictionCompConfig, VisitorSeesEveryFieldAndTheEnumChoices) {
   EXPECT_EQ(v.source_meta.choices[2], "hybrid");
   EXPECT_EQ(static_cast<int>(VelocitySource::hybrid), 2);
 }
+
+namespace {
+
+TYPED_TEST(FrictionComp, ErrorWindowFadesTheMeasuredBranchOnTarget) {
+  using T = TypeParam;
+  const auto f = this->make(VelocitySource::hybrid);  // error_window 0.05 rad by default
+  const double e = this->eps;
+  // Moving fast with no reference velocity: full c far away, half of it
+  // half-way into the window; on target the (stationary) reference wins the
+  // hybrid choice, so nothing at all is added there.
+  EXPECT_NEAR(D(f.update(S<T>(0.5), T(0), S<T>(0.1))), 0.5 + 0.4 * 0.5, e);
+  EXPECT_NEAR(D(f.update(S<T>(0.5), T(0), S<T>(-0.025))), 0.25 + 0.4 * 0.5, 10 * e);
+  EXPECT_EQ(D(f.update(S<T>(0.5), T(0), T(0))), 0.0);
+  // The reference branch is feedforward: not gated.
+  EXPECT_NEAR(D(f.update(T(0), S<T>(0.5), T(0))), 0.5 + 0.4 * 0.5, e);
+}
+
+TYPED_TEST(FrictionComp, ErrorWindowZeroDisablesTheGate) {
+  using T = TypeParam;
+  FrictionCompensatorConfig c = cfg(VelocitySource::measured);
+  c.error_window = 0.0F;
+  FrictionCompensator<T> f;
+  ASSERT_TRUE(f.configure(c).ok());
+  EXPECT_NEAR(D(f.update(S<T>(0.5), T(0), T(0))), 0.5 + 0.4 * 0.5, this->eps);
+}
+
+}  // namespace

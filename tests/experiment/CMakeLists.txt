@@ -4,3 +4,26 @@ phalanx_add_test(experiment_run_spec SOURCES test_run_spec.cpp LIBS phalanx_expe
 phalanx_add_test(experiment_metrics SOURCES test_metrics.cpp LIBS phalanx_experiment LABELS unit)
 phalanx_add_test(experiment_findings SOURCES test_findings.cpp LIBS phalanx_experiment LABELS unit)
 phalanx_add_test(experiment_orchestration SOURCES test_experiment.cpp LIBS phalanx_experiment LABELS unit)
+
+# The CLI: a bad plant file is refused (exit 2, file/key/reason named, nothing
+# run), bad names are refused, and a small real run works end to end.
+if(TARGET phalanx)
+  foreach(case wrong_unit missing_key out_of_range syntax)
+    add_test(NAME experiment_cli_bad_plant_${case}
+             COMMAND ${CMAKE_COMMAND} -DPHALANX=$<TARGET_FILE:phalanx>
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_plant_${case} -DCASE=${case}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_plant.cmake)
+    set_tests_properties(experiment_cli_bad_plant_${case} PROPERTIES LABELS unit)
+  endforeach()
+  add_test(NAME experiment_cli_bad_name
+           COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=2 "-DEXPECT_REGEX=unknown direction 'x'"
+                   -P ${PROJECT_SOURCE_DIR}/cmake/run_expect.cmake --
+                   $<TARGET_FILE:phalanx> experiment --directions a,x --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_name)
+  set_tests_properties(experiment_cli_bad_name PROPERTIES LABELS unit)
+  add_test(NAME experiment_cli_small_run
+           COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=0 "-DEXPECT_REGEX=wrote .*results.json"
+                   -P ${PROJECT_SOURCE_DIR}/cmake/run_expect.cmake --
+                   $<TARGET_FILE:phalanx> experiment --controllers pd,frs_fc --directions a,g --references step
+                   --scalars float --no-sweep --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/cli_small_run)
+  set_tests_properties(experiment_cli_small_run PROPERTIES LABELS sim)
+endif()

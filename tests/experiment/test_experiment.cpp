@@ -115,7 +115,7 @@ TEST(Experiment, RunsEveryDistinctSpecOnceAndWritesTheReport) {
     return fake_runner(s);
   };
   ASSERT_EQ(ex::run_experiment(opt), 0) << log.str();
-  // 128 main + 32 sweep (8 of them at 60 rad/s are main runs) + 5 §5.2 cases.
+  // 128 main + 32 sweep (8 of them at the default bandwidth are main runs) + 5 §5.2 cases.
   EXPECT_EQ(calls.load(), 128 + 24 + 5);
 
   const nlohmann::json j = read_json(opt.out_dir / "results.json");
@@ -227,7 +227,7 @@ TEST(Experiment, PlotDataAndScriptAreWritten) {
   const std::string status = ex::write_plots(opt.out_dir, r, false);  // gnuplot not needed here
   EXPECT_NE(status.find("not run"), std::string::npos);
   EXPECT_TRUE(fs::exists(opt.out_dir / "plots" / "plots.gp"));
-  EXPECT_TRUE(fs::exists(opt.out_dir / "plots" / "pd-g-step-float-bw60-amp5.dat"));
+  EXPECT_TRUE(fs::exists(opt.out_dir / "plots" / "pd-g-step-float-bw120-amp5.dat"));
   EXPECT_TRUE(fs::exists(opt.out_dir / "plots" / "fvd_step10.dat"));
   std::ifstream gp(opt.out_dir / "plots" / "plots.gp");
   std::stringstream text;

@@ -76,7 +76,7 @@ ex::FrictionVsDobResult fvd_like_thesis() {
   auto add = [&](ex::FvdCase c, double fp, double fr, double dp, double dr) {
     ex::FrictionVsDobCase k;
     k.which = c;
-    k.spec = ex::friction_vs_dob_spec(c, 60);
+    k.spec = ex::friction_vs_dob_spec(c, ex::kDefaultBandwidth_rad_s);
     k.motors[0] = {2, fp, fr, dp, dr};
     k.motors[1] = {3, fp * 1.2, fr * 1.2, dp * 1.2, dr * 1.2};
     r.cases.push_back(k);
@@ -107,7 +107,7 @@ ex::RunMetrics& metrics_of(std::vector<ex::RunResult>& runs, Controller c, Direc
 }  // namespace
 
 TEST(Findings, ThesisLikeDataReproducesEverything) {
-  const auto fs = ex::evaluate_findings(runs_like_thesis(), fvd_like_thesis(), 60);
+  const auto fs = ex::evaluate_findings(runs_like_thesis(), fvd_like_thesis(), ex::kDefaultBandwidth_rad_s);
   ASSERT_EQ(fs.size(), 10U);
   for (const auto& f : fs) {
     EXPECT_TRUE(f.evaluated) << f.id;
@@ -123,7 +123,7 @@ TEST(Findings, EachBrokenClaimIsNotReproduced) {
   {
     auto runs = runs_like_thesis();
     metrics_of(runs, Controller::frs, Direction::b, R::step).cross_axis_peak_deg = 0.9;  // worse than PD
-    const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), 60);
+    const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), ex::kDefaultBandwidth_rad_s);
     EXPECT_FALSE(by_id(fs, "F1").reproduced);
     EXPECT_TRUE(by_id(fs, "F6").reproduced);  // blended untouched
   }
@@ -131,27 +131,27 @@ TEST(Findings, EachBrokenClaimIsNotReproduced) {
     auto runs = runs_like_thesis();
     // FC makes the steady-state error clearly better: contradicts "not a better steady-state error".
     metrics_of(runs, Controller::frs, Direction::a, R::step).steady_state_error_deg = 0.2;
-    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F2").reproduced);
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), ex::kDefaultBandwidth_rad_s), "F2").reproduced);
   }
   {
     auto runs = runs_like_thesis();
     metrics_of(runs, Controller::pd_fc, Direction::a, R::step).cross_axis_peak_deg = 1.2;  // 1.5 x only
-    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F3").reproduced);
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), ex::kDefaultBandwidth_rad_s), "F3").reproduced);
   }
   {
     auto runs = runs_like_thesis();
     metrics_of(runs, Controller::pd_fc, Direction::g, R::step).rms_error_deg = 0.7;  // as good along motor 3
-    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F4").reproduced);
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), ex::kDefaultBandwidth_rad_s), "F4").reproduced);
   }
   {
     auto runs = runs_like_thesis();
     metrics_of(runs, Controller::pd, Direction::h, R::step).rms_error_deg = 1.0;  // h better than f
-    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), 60), "F5").reproduced);
+    EXPECT_FALSE(by_id(ex::evaluate_findings(runs, fvd_like_thesis(), ex::kDefaultBandwidth_rad_s), "F5").reproduced);
   }
   {
     auto runs = runs_like_thesis();
     metrics_of(runs, Controller::pd, Direction::h, R::blended).rms_error_deg = 1.0;
-    const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), 60);
+    const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), ex::kDefaultBandwidth_rad_s);
     EXPECT_TRUE(by_id(fs, "F5").reproduced);
     EXPECT_FALSE(by_id(fs, "F6").reproduced);
     EXPECT_NE(by_id(fs, "F6").evidence.find("F5b"), std::string::npos);
@@ -163,7 +163,7 @@ TEST(Findings, MissingRunsAreNotEvaluated) {
   runs.erase(std::remove_if(runs.begin(), runs.end(),
                             [](const ex::RunResult& r) { return r.spec.direction == Direction::e; }),
              runs.end());
-  const auto fs = ex::evaluate_findings(runs, {}, 60);
+  const auto fs = ex::evaluate_findings(runs, {}, ex::kDefaultBandwidth_rad_s);
   EXPECT_TRUE(by_id(fs, "F1").evaluated);
   EXPECT_FALSE(by_id(fs, "F4").evaluated);
   EXPECT_FALSE(by_id(fs, "F4").reproduced);
@@ -216,7 +216,7 @@ TEST(Findings, FrictionVsDobMagnitudesFromATrace) {
 
 TEST(Requirements, FixedVsFloatTolerance) {
   auto runs = runs_like_thesis();
-  auto reqs = ex::evaluate_requirements(runs, 60);
+  auto reqs = ex::evaluate_requirements(runs, ex::kDefaultBandwidth_rad_s);
   EXPECT_TRUE(by_id(reqs, "R4").reproduced) << by_id(reqs, "R4").evidence;
   EXPECT_TRUE(by_id(reqs, "R3").reproduced) << by_id(reqs, "R3").evidence;
   EXPECT_TRUE(by_id(reqs, "R1").reproduced) << by_id(reqs, "R1").evidence;
@@ -227,7 +227,21 @@ TEST(Requirements, FixedVsFloatTolerance) {
         k.spec.direction == Direction::a && k.spec.reference == ex::Reference::step)
       k.metrics.rms_error_deg += 0.03;
   }
-  reqs = ex::evaluate_requirements(runs, 60);
+  reqs = ex::evaluate_requirements(runs, ex::kDefaultBandwidth_rad_s);
   EXPECT_FALSE(by_id(reqs, "R4").reproduced);
   EXPECT_NE(by_id(reqs, "R4").evidence.find("rms_error_deg"), std::string::npos);
+}
+
+TEST(Findings, FcOffComparisonNeedsTheModelOutput) {
+  // With FC off, a friction module that reports 0 must not make "DOB > model" pass.
+  auto fvd = fvd_like_thesis();
+  for (auto& c : fvd.cases) {
+    if (c.which == ex::FvdCase::fc_off_step10) {
+      for (auto& m : c.motors) m.friction_peak_nm = m.friction_rms_nm = 0;
+    }
+  }
+  const auto fs = ex::evaluate_friction_vs_dob(fvd);
+  EXPECT_FALSE(by_id(fs, "P4").evaluated);
+  EXPECT_FALSE(by_id(fs, "P4").reproduced);
+  EXPECT_NE(by_id(fs, "P4").evidence.find("identically zero"), std::string::npos);
 }

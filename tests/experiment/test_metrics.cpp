@@ -56,7 +56,7 @@ TEST(Metrics, FirstOrderRiseTimeIs2197Tau) {
     const ex::RunMetrics m = ex::compute_metrics(spec(d), tr);
     EXPECT_NEAR(m.rise_time_s, std::log(9.0) * tau, 1e-5) << ex::to_string(d);
     EXPECT_NEAR(m.rise_time_s / tau, 2.197, 1e-3);
-    EXPECT_DOUBLE_EQ(m.overshoot_pct, 0.0);
+    EXPECT_NEAR(m.overshoot_pct, 0.0, 1e-9);  // rounding of the projection only
     EXPECT_NEAR(m.cross_axis_peak_deg, 0.0, 1e-12);
     EXPECT_NEAR(m.steady_state_error_deg, 0.0, 1e-9);  // exp(-4.5/0.05): nothing left
     EXPECT_FALSE(m.saturated);

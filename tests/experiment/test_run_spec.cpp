@@ -65,6 +65,7 @@ TEST(RunSpec, CommandedDisplacementAndNames) {
   ex::RunSpec s;
   s.direction = ex::Direction::e;
   s.amplitude_deg = 5;
+  s.bandwidth_rad_s = 60;
   const Eigen::Vector2d d = ex::commanded_displacement_rad(s);
   EXPECT_NEAR(d.norm(), 5.0 * M_PI / 180.0, 1e-15);
   EXPECT_EQ(ex::run_name(s), "frs_fc-e-step-float-bw60-amp5");

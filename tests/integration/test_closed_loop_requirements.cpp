@@ -103,7 +103,9 @@ TEST(ClosedLoop, FixedPointMatchesFloatOnEveryRun) {
         expect_close(q.cross_axis_peak_deg, f.cross_axis_peak_deg, n + " cross_axis_peak_deg");
         expect_close(q.cross_axis_rms_deg, f.cross_axis_rms_deg, n + " cross_axis_rms_deg");
         // Rise time in s: 5 % or one control period.
-        if (!std::isnan(f.rise_time_s)) EXPECT_NEAR(q.rise_time_s, f.rise_time_s, std::max(0.05 * f.rise_time_s, 1e-3)) << n;
+        if (!std::isnan(f.rise_time_s)) {
+          EXPECT_NEAR(q.rise_time_s, f.rise_time_s, std::max(0.05 * f.rise_time_s, 1e-3)) << n;
+        }
         EXPECT_NEAR(q.overshoot_pct, f.overshoot_pct, std::max(0.05 * std::abs(f.overshoot_pct), 0.4)) << n;
       }
 }

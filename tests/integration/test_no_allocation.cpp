@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 #include "control/finger/bandwidth_tuning.hpp"
 #include "control/finger/finger_controller.hpp"
 #include "host_tools/experiment/closed_loop.hpp"
@@ -33,7 +33,7 @@ std::size_t allocations_in_steps(int steps) {
   control::FingerController<T> controller;
   EXPECT_TRUE(controller.configure(cfg).ok());
 
-  phalanx::sim::FingerPlant plant(phalanx::sim::default_plant_params());
+  phalanx::sim::FingerPlant plant = phalanx::sim::make_plant(phalanx::sim::default_plant_params());
   plant.reset(Eigen::Vector3d(0.35, 0.0, 0.5));
   control::FingerMeasurement<T> m;
   control::FingerReference<T> ref;
@@ -60,10 +60,14 @@ std::size_t allocations_in_steps(int steps) {
   return phalanx::test::allocation_count() - before;
 }
 
+/// Keeps the compiler from eliding a new/delete or malloc/free pair.
+void escape(void* p) { asm volatile("" : : "g"(p) : "memory"); }
+
 TEST(NoAllocation, CounterSeesAnAllocation) {
-  // The counter must be able to fail: one vector growth is one allocation.
+  // The counter must be able to fail: one new is one allocation.
   const std::size_t before = phalanx::test::allocation_count();
   auto* p = new int(3);
+  escape(p);
   delete p;
   EXPECT_GE(phalanx::test::allocation_count() - before, 1U);
 }
@@ -76,6 +80,7 @@ TEST(NoAllocation, MallocIsCountedOutsideSanitizers) {
   if (!phalanx::test::counts_malloc()) GTEST_SKIP() << "a sanitizer owns malloc here; operator new is counted";
   const std::size_t before = phalanx::test::allocation_count();
   void* p = std::malloc(16);  // NOLINT: the point of the test
+  escape(p);
   std::free(p);
   EXPECT_EQ(phalanx::test::allocation_count() - before, 1U);
 }

@@ -10,12 +10,13 @@
 
 #include <Eigen/LU>
 
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 
 namespace {
 
 using Eigen::Vector3d;
 using phalanx::sim::FingerPlant;
+using phalanx::sim::make_plant;
 using phalanx::sim::PlantParams;
 
 constexpr double kPi = std::numbers::pi;
@@ -47,7 +48,7 @@ TEST(FingerPlant, FreeDecelerationMatchesClosedForm) {
   // t* = (m/b) ln(1 + b v0 / c) at q* = (m/b)(v0 - (c/b) ln(1 + b v0/c)), then stays.
   PlantParams p = clean();
   p.integration.substeps = 100;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   const double m = plant.mass_matrix()(0, 0);
   const double b = p.friction.motor1.b;
@@ -93,7 +94,7 @@ TEST(FingerPlant, FreeDecelerationCoupledMotorNegative) {
   PlantParams p = clean();
   p.integration.substeps = 100;
   p.inertia.link_abd = p.inertia.link_flex;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   ASSERT_EQ(plant.mass_matrix()(1, 2), 0.0);
   const double m = plant.mass_matrix()(2, 2);
@@ -122,7 +123,7 @@ TEST(FingerPlant, BelowStictionNeverMoves) {
   const PlantParams p;
   const phalanx::sim::MotorFrictionParams* f[3] = {&p.friction.motor1, &p.friction.motor2, &p.friction.motor3};
   for (const double dir : {1.0, -1.0}) {
-    FingerPlant plant(p);
+    FingerPlant plant = make_plant(p);
     plant.reset(kMid);
     const Vector3d q0 = plant.truth().q;
     Vector3d pwm;
@@ -140,7 +141,7 @@ TEST(FingerPlant, BelowStictionNeverMoves) {
 
 TEST(FingerPlant, ExternalTorqueBelowStictionNeverMoves) {
   const PlantParams p;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   const Vector3d q0 = plant.truth().q;
   // A flexion torque reaches motors 2 and 3 as tau/2 each (J^T).
@@ -170,7 +171,7 @@ TEST(FingerPlant, BreakawayExactlyAtStiction) {
       {Vector3d(0.0, 0.0, p.friction.motor3.tau_s * (1.0 + 1e-6) / kt), false, true},
   };
   for (const Case& cs : cases) {
-    FingerPlant plant(p);
+    FingerPlant plant = make_plant(p);
     plant.reset(kMid);
     const Vector3d q0 = plant.truth().q;
     for (int k = 0; k < 300; ++k) plant.step(cs.pwm, 1.0e-3);
@@ -208,7 +209,7 @@ TEST(FingerPlant, StickSlipWithSpringNoChattering) {
   p.friction.motor1.tau_s = 0.6;
   p.friction.motor1.v_s = 1.0e-3;
   p.stops.dist_max = 3.0;  // the spring drags the joint 2 rad: keep the stop out of the way
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(Vector3d(0.1, 0.0, 0.5));
   const double m = plant.mass_matrix()(0, 0);
   const double k = 2.0;
@@ -254,7 +255,7 @@ TEST(FingerPlant, EnergyIsNeverCreated) {
   PlantParams p;  // every effect on
   p.stops.stiffness = 0.0;  // stops off: their spring energy is not in the balance
   p.stops.damping = 0.0;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   std::uint32_t lcg = 12345U;
   const auto rnd = [&] {
@@ -295,7 +296,7 @@ TEST(FingerPlant, DifferentialKinematicsRoundTrip) {
   // Pure flexion = q2 and q3 together; pure abduction = opposite.
   EXPECT_EQ(FingerPlant::joint_from_motor(Vector3d(0.0, 0.4, 0.4)), Vector3d(0.0, 0.0, 0.4));
   EXPECT_EQ(FingerPlant::joint_from_motor(Vector3d(0.0, 0.4, -0.4)), Vector3d(0.0, 0.4, 0.0));
-  FingerPlant plant(PlantParams{});
+  FingerPlant plant = make_plant(PlantParams{});
   plant.reset(kMid);
   EXPECT_TRUE(plant.truth().theta.isApprox(kMid, 1e-15));
   // M = diag(I_rotor) + J^T diag(I_link) J: symmetric, motor 1 decoupled,
@@ -312,7 +313,7 @@ TEST(FingerPlant, DifferentialKinematicsRoundTrip) {
 TEST(FingerPlant, ExternalTorqueMapsThroughJacobianTranspose) {
   // Frictionless, from rest: one step of constant torque gives exactly
   // v = h M^-1 J^T tau (implicit Euler is exact for constant force).
-  FingerPlant plant(frictionless());
+  FingerPlant plant = make_plant(frictionless());
   plant.reset(kMid);
   const Vector3d tau(0.1, 0.2, 0.3);
   plant.set_external_torque(tau);
@@ -321,7 +322,7 @@ TEST(FingerPlant, ExternalTorqueMapsThroughJacobianTranspose) {
   const Vector3d expected = dt * plant.mass_matrix().inverse() * FingerPlant::jacobian().transpose() * tau;
   EXPECT_TRUE(plant.truth().qdot.isApprox(expected, 1e-12)) << plant.truth().qdot.transpose();
   // And the motor torque the same way, without J.
-  FingerPlant p2(frictionless());
+  FingerPlant p2 = make_plant(frictionless());
   p2.reset(kMid);
   const Vector3d pwm(0.1, -0.05, 0.02);
   p2.step(pwm, dt);
@@ -330,7 +331,7 @@ TEST(FingerPlant, ExternalTorqueMapsThroughJacobianTranspose) {
 }
 
 TEST(FingerPlant, PwmIsSaturated) {
-  FingerPlant plant(PlantParams{});
+  FingerPlant plant = make_plant(PlantParams{});
   plant.reset(kMid);
   plant.step(Vector3d(5.0, -7.0, std::nan("")), 1.0e-3);
   EXPECT_EQ(plant.truth().tau_motor, Vector3d(3.0, -3.0, 0.0));
@@ -350,7 +351,7 @@ TEST(FingerPlant, StopsHold) {
       {Vector3d(0.0, 1.0, -1.0), 1, s.abd_max, 1.0}, {Vector3d(0.0, -1.0, 1.0), 1, s.abd_min, -1.0},
   };
   for (const Case& c : cases) {
-    FingerPlant plant(p);
+    FingerPlant plant = make_plant(p);
     plant.reset(kMid);
     double worst = 0.0;
     for (int n = 0; n < 1500; ++n) {
@@ -372,7 +373,7 @@ TEST(FingerPlant, StopsHold) {
 
 TEST(FingerPlant, QuantisationStepsAre2PiOverCounts) {
   PlantParams p = frictionless();
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   const double res = 2.0 * kPi / p.sensors.counts_per_rev;
   plant.set_motor_state(plant.truth().q, Vector3d(0.01, -0.02, 0.005));
@@ -402,7 +403,7 @@ TEST(FingerPlant, VelocityFilterIsFirstOrderZoh) {
   // y[k] = a y[k-1] + (1 - a) (qm[k] - qm[k-1]) / dt,  a = exp(-w dt), on the
   // quantised positions, whatever the motion.
   PlantParams p;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   const double dt = 1.0e-3;
   const double a = std::exp(-p.sensors.velocity_cutoff * dt);
@@ -424,7 +425,7 @@ TEST(FingerPlant, VelocityFilterIsFirstOrderZoh) {
 
 TEST(FingerPlant, NoiseStatisticsAndDeterminism) {
   PlantParams p;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   const int n = 40000;
   double sum = 0.0;
@@ -450,7 +451,7 @@ TEST(FingerPlant, NoiseStatisticsAndDeterminism) {
   const auto run = [&](double seed) {
     PlantParams q = p;
     q.sensors.seed = seed;
-    FingerPlant f(q);
+    FingerPlant f = make_plant(q);
     f.reset(kMid);
     std::vector<double> v;
     for (int k = 0; k < 100; ++k) {
@@ -475,7 +476,7 @@ TEST(FingerPlant, ThermalFirstOrderResponse) {
   // T(t) = T_amb + P R (1 - exp(-t / (R C))).
   PlantParams p;
   p.sensors.temperature_resolution = 0.0;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   const double dt = 1.0e-3;
   const int n = 60000;
@@ -491,7 +492,7 @@ TEST(FingerPlant, ThermalFirstOrderResponse) {
 
 TEST(FingerPlant, TemperatureSensorQuantised) {
   PlantParams p;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   for (int k = 0; k < 2000; ++k) plant.step(Vector3d(1.0, 0.0, 0.0), 1.0e-3);
   const double r = p.sensors.temperature_resolution;
@@ -509,7 +510,7 @@ TEST(FingerPlant, HotMotorBreaksAwayEarlier) {
   p.thermal.loss_coeff = 0.0;
   const double scale = 1.0 + p.friction.motor1.alpha * 40.0;
   for (const double frac : {0.99, 1.01}) {
-    FingerPlant plant(p);
+    FingerPlant plant = make_plant(p);
     plant.reset(kMid);
     const Vector3d q0 = plant.truth().q;
     const double pwm = frac * scale * p.friction.motor1.tau_s / p.actuator.kt;
@@ -521,7 +522,7 @@ TEST(FingerPlant, HotMotorBreaksAwayEarlier) {
 TEST(FingerPlant, GravityPullsFlexionDown) {
   PlantParams p = frictionless();
   p.gravity.flex_torque = 0.05;
-  FingerPlant plant(p);
+  FingerPlant plant = make_plant(p);
   plant.reset(kMid);
   plant.step(Vector3d::Zero(), 1.0e-3);
   EXPECT_LT(plant.truth().theta_dot(2), 0.0);
@@ -530,7 +531,7 @@ TEST(FingerPlant, GravityPullsFlexionDown) {
 
 TEST(FingerPlant, RoughCostOfOneSimulatedSecond) {
   // Not a benchmark (the lead owns those); prints a rough figure.
-  FingerPlant plant(PlantParams{});
+  FingerPlant plant = make_plant(PlantParams{});
   plant.reset(kMid);
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < 5000; ++k) plant.step(Vector3d(0.3 * std::sin(k * 1e-2), 0.2, -0.25), 1.0e-3);

@@ -5,12 +5,16 @@
 #include <cstdlib>
 #include <new>
 
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// The replacement pairs malloc with free, which GCC's -Wmismatched-new-delete
+// cannot see through.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -21,11 +25,12 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace {
 
 TEST(FingerPlantNoAlloc, StepSenseTruthDoNotAllocate) {
-  phalanx::sim::FingerPlant plant(phalanx::sim::PlantParams{});
+  phalanx::sim::FingerPlant plant = phalanx::sim::make_plant(phalanx::sim::PlantParams{});
   plant.reset(Eigen::Vector3d(0.5, 0.1, 0.6));
   const long before = g_allocations.load();
   double acc = 0.0;

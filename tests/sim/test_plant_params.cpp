@@ -7,7 +7,7 @@
 #include <vector>
 #include <string>
 
-#include "board/sim/finger_plant.hpp"
+#include "board/sim/finger_plant_host.hpp"
 #include "board/sim/param_file.hpp"
 
 namespace {
@@ -99,7 +99,8 @@ TEST(PlantParams, NonIntegerSubstepsRejected) {
   PlantParams p;
   p.integration.substeps = 2.5;
   EXPECT_FALSE(p.validate().ok());
-  EXPECT_THROW(phalanx::sim::FingerPlant{p}, std::invalid_argument);
+  EXPECT_FALSE(phalanx::sim::FingerPlant::create(p).has_value());
+  EXPECT_THROW((void)phalanx::sim::make_plant(p), std::invalid_argument);
 }
 
 TEST(PlantParams, LoadPlantFileThrowsWithDetails) {

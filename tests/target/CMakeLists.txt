@@ -17,6 +17,11 @@ foreach(unit friction observer pd trajectory limits kinematics)
   endif()
 endforeach()
 
+# The closed-loop scenario, plant in the loop (board/sim/closed_loop_scenario.hpp):
+# the board's scalar, FRS+FC against the simulated thumb; prints the metrics
+# that the host build's scenario.compare test checks against its own.
+phalanx_add_target_test(test_closed_loop SOURCES test_closed_loop.cpp LIBS phalanx_plant phalanx::control TIMEOUT 300 LABELS scenario)
+
 # Failures that must be reported as such: a fault and an Eigen assertion
 # each end the emulation with their own exit status and a FATAL line.
 function(phalanx_add_target_expect name rc regex)
@@ -36,7 +41,8 @@ phalanx_add_firmware(bad_heap SOURCES bad_heap.cpp EXPECT_HEAP)
 # Instructions per step (label benchmark): float on the M4, Q16 and
 # soft-float on the M3 (and Q16 on the M4, for comparison).
 function(phalanx_add_bench name)
-  phalanx_add_target_test(${name} SOURCES bench_step.cpp LIBS phalanx::control NO_HARNESS LABELS benchmark ${ARGN})
+  phalanx_add_target_test(${name} SOURCES bench_step.cpp LIBS phalanx_plant phalanx::control NO_HARNESS TIMEOUT 300
+    LABELS benchmark ${ARGN})
 endfunction()
 phalanx_add_bench(bench_step_q16)
 target_compile_definitions(bench_step_q16 PRIVATE PHALANX_BENCH_Q16=1)

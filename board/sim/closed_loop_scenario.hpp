@@ -1,0 +1,150 @@
+#pragma once
+// A fixed closed-loop scenario, the same source on the host and on the
+// emulated boards (plant in the loop): the finger controller (control/finger,
+// FRS + friction compensation, tuned to 60 rad/s like the SPEC §5
+// experiment) against the simulated thumb (board/sim/finger_plant.hpp), at
+// 1 kHz for 2 s, with a 5 deg step of flexion or of abduction at 0.1 s.
+//
+// Start (dist, abd, flex) = (20, 0, 30) deg, admittance off, torque-DOB
+// feedback off: the settings of host_tools/experiment/closed_loop.cpp for
+// RunSpec{frs_fc, direction a (flexion) or c (abduction), step, 5 deg, 2 s,
+// move at 0.1 s}. The loop is the same as there (sense -> step -> actuate,
+// the trace sample taken before the plant step), and so are the metrics
+// (host_tools/experiment/metrics.hpp):
+//   e(t) = |theta_ref - theta| over (abd, flex), u the step's axis, c the other:
+//   rms_error_deg          sqrt(mean e^2) over the run
+//   steady_state_error_deg mean e over t >= t_last - 0.5 s
+//   cross_axis_peak_deg    max |c . (theta - start)| over the run
+//   final_progress_deg     u . (theta(t_last) - start)   (~ 5 when it tracked)
+// tests/integration/test_closed_loop_scenario.cpp checks that identity
+// against the experiment's runner, and the host metrics; tests/target/
+// test_closed_loop.cpp runs it on the M4 (float) and the M3 (Q16) and prints
+// one `scenario ...` line per run, which tests/target/compare_scenario.cmake
+// compares with the host build's values.
+//
+// Target-safe: no exceptions, no heap; the plant (about 1.6 KiB) and the
+// controller are locals of the run. Not a real-time loop: nothing waits for
+// a clock, the periods run back to back.
+#include <cmath>
+#include <optional>
+
+#include "board/sim/finger_plant.hpp"
+#include "board/sim/thumb_controller_defaults.hpp"
+#include "control/finger/bandwidth_tuning.hpp"
+#include "control/finger/finger_controller.hpp"
+#include "control/fixed/eigen_support.hpp"
+
+namespace phalanx::sim {
+
+enum class StepAxis { flexion, abduction };
+
+struct StepScenario {
+  StepAxis axis = StepAxis::flexion;
+  double amplitude_deg = 5.0;
+  double duration_s = 2.0;
+  double move_start_s = 0.1;
+  double bandwidth_rad_s = 60.0;
+  double start_dist_deg = 20.0;
+  double start_abd_deg = 0.0;
+  double start_flex_deg = 30.0;
+};
+
+struct ScenarioMetrics {
+  bool ok = false;  // false: a parameter set was refused (nothing ran)
+  double rms_error_deg = 0.0;
+  double steady_state_error_deg = 0.0;
+  double cross_axis_peak_deg = 0.0;
+  double final_progress_deg = 0.0;
+  bool saturated = false;  // any step with a torque or duty limit active
+  int steps = 0;
+};
+
+/// The controller parameter set of the scenario: the thumb defaults tuned to
+/// the bandwidth, FRS, friction compensation on all three motors.
+[[nodiscard]] inline control::FingerControllerConfig scenario_controller_config(const StepScenario& s) {
+  control::BandwidthTuning tuning;
+  tuning.omega = static_cast<float>(s.bandwidth_rad_s);
+  control::FingerControllerConfig cfg = control::tune_for_bandwidth(thumb_controller_defaults(), tuning);
+  cfg.kind = control::ControllerKind::frs;
+  for (auto& f : cfg.friction) f.enabled = true;
+  cfg.torque_observer.feedback = false;
+  return cfg;
+}
+
+template <typename T>
+[[nodiscard]] ScenarioMetrics run_step_scenario(const StepScenario& s, const PlantParams& plant_params) {
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  constexpr double kSteadyStateWindow_s = 0.5;
+  ScenarioMetrics out;
+
+  const control::FingerControllerConfig cfg = scenario_controller_config(s);
+  control::FingerController<T> controller;
+  if (!controller.configure(cfg).ok()) return out;
+  std::optional<FingerPlant> plant = FingerPlant::create(plant_params);
+  if (!plant) return out;
+
+  const Eigen::Vector3d start(s.start_dist_deg * kDegToRad, s.start_abd_deg * kDegToRad,
+                              s.start_flex_deg * kDegToRad);
+  plant->reset(start);
+  // (abd, flex) unit vectors of the step's axis and of the other one.
+  const Eigen::Vector2d u = s.axis == StepAxis::flexion ? Eigen::Vector2d(0.0, 1.0) : Eigen::Vector2d(1.0, 0.0);
+  const Eigen::Vector2d c(-u(1), u(0));
+  Eigen::Vector3d displacement = Eigen::Vector3d::Zero();
+  displacement.tail<2>() = s.amplitude_deg * kDegToRad * u;  // the experiment's order of operations
+
+  const auto to_t = [](const Eigen::Vector3d& v) { return control::Vec3<T>(T(v(0)), T(v(1)), T(v(2))); };
+  const auto measure = [&]() {
+    const Sensors& sn = plant->sense();
+    control::FingerMeasurement<T> m;
+    m.q = to_t(sn.q);
+    m.qdot = to_t(sn.qdot);
+    m.tau_joint = to_t(sn.tau_joint);
+    return m;
+  };
+  controller.reset(measure());
+
+  const double dt = static_cast<double>(cfg.sample_period);
+  const auto n = static_cast<int>(s.duration_s / dt + 0.5);
+  const double t_last = static_cast<double>(n - 1) * dt;
+  double err2 = 0.0;
+  double sse_sum = 0.0;
+  int sse_n = 0;
+  double cross_peak = 0.0;
+  double progress = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const double moved = t >= s.move_start_s ? 1.0 : 0.0;
+    const Eigen::Vector3d theta_ref = start + moved * displacement;
+    control::FingerReference<T> ref;
+    ref.theta = to_t(theta_ref);
+    ref.theta_dot = control::Vec3<T>::Zero();
+    const control::FingerCommand<T> cmd = controller.step(ref, measure());
+
+    const Eigen::Vector2d theta = plant->truth().theta.tail<2>();
+    const Eigen::Vector2d dev = theta - start.tail<2>();
+    const double e = (theta_ref.tail<2>() - theta).norm() * kRadToDeg;
+    const double x = c.dot(dev) * kRadToDeg;
+    progress = u.dot(dev) * kRadToDeg;
+    err2 += e * e;
+    if (t >= t_last - kSteadyStateWindow_s) {
+      sse_sum += e;
+      ++sse_n;
+    }
+    cross_peak = std::fmax(cross_peak, std::fabs(x));
+    out.saturated = out.saturated || cmd.saturated[0] || cmd.saturated[1] || cmd.saturated[2];
+
+    plant->step(Eigen::Vector3d(static_cast<double>(cmd.pwm(0)), static_cast<double>(cmd.pwm(1)),
+                                static_cast<double>(cmd.pwm(2))),
+                dt);
+  }
+  out.ok = n > 0;
+  out.steps = n;
+  out.rms_error_deg = n > 0 ? std::sqrt(err2 / static_cast<double>(n)) : 0.0;
+  out.steady_state_error_deg = sse_n > 0 ? sse_sum / static_cast<double>(sse_n) : 0.0;
+  out.cross_axis_peak_deg = cross_peak;
+  out.final_progress_deg = progress;
+  return out;
+}
+
+}  // namespace phalanx::sim

@@ -1,0 +1,89 @@
+#pragma once
+// Parameters of the identification data collection (SPEC §2.2, thesis
+// §2.2.2 / Appendix A), as part of the finger's parameter set. All SI units
+// on the output side of the gears (rad, rad/s, N m, s); duties normalised.
+#include <cstddef>
+
+#include "control/params/param.hpp"
+
+namespace phalanx::firmware {
+
+/// Capacity of the identification log in samples (a compile-time constant:
+/// the log is a fixed RAM buffer, 4 bytes per sample). Four velocity levels
+/// in two directions = 8 runs, so at most kIdLogCapacity / 8 samples per run.
+inline constexpr std::size_t kIdLogCapacity = 1024;
+inline constexpr std::size_t kIdRuns = 8;
+inline constexpr std::size_t kIdMaxSamplesPerRun = kIdLogCapacity / kIdRuns;
+
+struct IdentificationConfig {
+  // Limit search (in place of the person pushing the motor to its stops).
+  float search_velocity = 0.5F;   // rad/s, slow drive towards each stop (also used to reposition)
+  float search_pwm_max = 0.35F;   // duty limit while searching (must stay below safety.stuck_effort)
+  float search_timeout = 10.0F;   // s, per direction
+  float stall_velocity = 0.05F;   // rad/s: below this the motor counts as stalled
+  float stall_time = 0.1F;        // s the motor must stay stalled (and must have moved before)
+  // Velocity levels.
+  float margin = 0.05235988F;     // rad (3 deg) kept free at each end of the workspace
+  float window_time = 0.5F;       // s: the 100 % level crosses the usable workspace in this time
+  float velocity_cap = 3.0F;      // rad/s, the 100 % level never exceeds this (nor limits.velocity_max)
+  float accel_time = 0.05F;       // s, velocity ramp up (and down) of each run
+  float settle_time = 0.2F;       // s at the level before logging starts (also after repositioning)
+  float samples_per_run = 125.0F; // N, an integer, the same for every level and direction
+  float log_decimation = 1.0F;    // log every k-th cycle (an integer): spreads N over a longer time at high rates
+  float pwm_max = 0.8F;           // duty limit of every motor during the runs
+  // Velocity-level PD of the selected motor: tau = kp (q_ramp - q) + kd (v_ref - v),
+  // q_ramp the integral of v_ref (P on the integrated velocity error, D on the
+  // velocity error: zero steady-state velocity error against friction).
+  float velocity_kp = 20.0F;      // N m/rad
+  float velocity_kd = 0.4F;       // N m s/rad
+  float max_ramp_error = 0.2F;    // rad, |q_ramp - q| is clamped to this (anti-windup, bounded stall push)
+  // Position hold of the other two motors.
+  float hold_kp = 20.0F;          // N m/rad
+  float hold_kd = 0.4F;           // N m s/rad
+
+  template <class Self, class V>
+  static constexpr void visit_params(Self& self, V& v) {
+    using control::ParamMeta;
+    v(ParamMeta{"search_velocity", "rad/s", 0.01F, 5.0F, "drive velocity of the limit search and repositioning"},
+      self.search_velocity);
+    v(ParamMeta{"search_pwm_max", "", 0.01F, 1.0F, "duty limit during the limit search"}, self.search_pwm_max);
+    v(ParamMeta{"search_timeout", "s", 0.1F, 120.0F, "time allowed to find one limit"}, self.search_timeout);
+    v(ParamMeta{"stall_velocity", "rad/s", 0.001F, 1.0F, "speed below which the motor counts as stalled"},
+      self.stall_velocity);
+    v(ParamMeta{"stall_time", "s", 0.005F, 5.0F, "time stalled that marks a limit"}, self.stall_time);
+    v(ParamMeta{"margin", "rad", 0.0F, 0.5F, "workspace margin at each end (3 deg in the thesis)"}, self.margin);
+    v(ParamMeta{"window_time", "s", 0.05F, 20.0F, "time in which the 100 % level crosses the usable workspace"},
+      self.window_time);
+    v(ParamMeta{"velocity_cap", "rad/s", 0.01F, 20.0F, "largest 100 % level"}, self.velocity_cap);
+    v(ParamMeta{"accel_time", "s", 0.001F, 5.0F, "velocity ramp time of each run"}, self.accel_time);
+    v(ParamMeta{"settle_time", "s", 0.0F, 5.0F, "time at the level before logging, and after repositioning"},
+      self.settle_time);
+    v(ParamMeta{"samples_per_run", "", 1.0F, static_cast<float>(kIdMaxSamplesPerRun),
+                "logged samples per level and direction (an integer)"},
+      self.samples_per_run);
+    v(ParamMeta{"log_decimation", "", 1.0F, 100.0F, "log every k-th control cycle (an integer)"},
+      self.log_decimation);
+    v(ParamMeta{"pwm_max", "", 0.01F, 1.0F, "duty limit during the runs"}, self.pwm_max);
+    v(ParamMeta{"velocity_kp", "N m/rad", 0.0F, 1000.0F, "velocity-level PD: gain on the integrated velocity error"},
+      self.velocity_kp);
+    v(ParamMeta{"velocity_kd", "N m s/rad", 0.0F, 100.0F, "velocity-level PD: gain on the velocity error"},
+      self.velocity_kd);
+    v(ParamMeta{"max_ramp_error", "rad", 0.001F, 1.0F, "clamp of the integrated velocity error"},
+      self.max_ramp_error);
+    v(ParamMeta{"hold_kp", "N m/rad", 0.0F, 1000.0F, "position hold of the other motors: stiffness"}, self.hold_kp);
+    v(ParamMeta{"hold_kd", "N m s/rad", 0.0F, 100.0F, "position hold of the other motors: damping"}, self.hold_kd);
+  }
+
+  [[nodiscard]] control::Validation validate() const {
+    if (const auto r = control::validate_ranges(*this); !r.ok()) return r;
+    if (!is_integer(samples_per_run)) return control::Validation::fail("samples_per_run", "must be an integer");
+    if (!is_integer(log_decimation)) return control::Validation::fail("log_decimation", "must be an integer");
+    return control::Validation::pass();
+  }
+
+  [[nodiscard]] static constexpr bool is_integer(float x) {
+    return static_cast<float>(static_cast<long>(x)) == x;
+  }
+};
+
+}  // namespace phalanx::firmware
