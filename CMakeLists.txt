@@ -19,16 +19,20 @@ include(cmake/warnings.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-add_subdirectory(control)
-add_subdirectory(drivers)
-add_subdirectory(firmware)
-
 if(NOT CMAKE_CROSSCOMPILING)
+  # Before any target of ours: every host library is instrumented too.
   option(PHALANX_SANITIZE "Build with ASan+UBSan" OFF)
   if(PHALANX_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
     add_link_options(-fsanitize=address,undefined)
   endif()
+endif()
+
+add_subdirectory(control)
+add_subdirectory(drivers)
+add_subdirectory(firmware)
+
+if(NOT CMAKE_CROSSCOMPILING)
 
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
@@ -38,6 +42,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 
   enable_testing()
   add_subdirectory(board/sim)
+  add_subdirectory(board/host_sim)
   add_subdirectory(host_tools)
   add_subdirectory(tests)
 else()

@@ -11,12 +11,6 @@ foreach(src IN LISTS unit_tests)
     LIBS phalanx_firmware_params phalanx_flash_emulated Threads::Threads LABELS unit)
 endforeach()
 
-# The host_sim board (board/host_sim). It belongs beside board/sim in the top
-# CMakeLists.txt; added from here until it is (it must come after the
-# sanitizer flags and the host packages are set up there).
-if(NOT TARGET phalanx_host_sim)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/board/host_sim ${PROJECT_BINARY_DIR}/board/host_sim)
-endif()
 foreach(src IN LISTS app_tests)
   get_filename_component(name ${src} NAME_WE)
   phalanx_add_test(firmware_${name} SOURCES ${src} LIBS phalanx_host_sim LABELS unit)
