@@ -17,8 +17,13 @@ target_link_libraries(phalanx_board
 target_link_options(phalanx_board INTERFACE -T${dir}/finger_g474.ld -Wl,--gc-sections)
 set_property(TARGET phalanx_board APPEND PROPERTY INTERFACE_LINK_DEPENDS ${dir}/finger_g474.ld)
 
-# The placeholder image (application plugged in later through run_finger()).
-phalanx_add_firmware(finger SOURCES main.cpp FLASH_BUDGET 65536 RAM_BUDGET 16384)
+# The finger image: FingerApp<float, G474Io> (main.cpp) through run_finger().
+# Stack 6 KiB (default 8): the deepest path measured with -fstack-usage is
+# about 3.4 KiB (thread mode main 0.6 K + PendSV: on_control -> apply ->
+# FingerController::configure 2.3 K + TIM6 sample 0.2 K + two FP exception
+# frames); 8 KiB put the image over its 16 KiB RAM budget.
+phalanx_add_firmware(finger SOURCES main.cpp LIBS phalanx_firmware_app STACK_SIZE 6144
+  FLASH_BUDGET 65536 RAM_BUDGET 16384)
 
 # Write the image to a board through an ST-LINK (not part of `all`, not run in CI).
 find_program(OPENOCD openocd)

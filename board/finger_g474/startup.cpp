@@ -133,3 +133,15 @@ extern "C" void Reset_Handler() {
   (void)phalanx_main_entry();
   fault_safe_state();
 }
+
+// --- runtime hooks (as on the emulated boards, board/qemu_common/startup.cpp) --
+// An Eigen assertion (toolchain/target_config.h routes eigen_assert here),
+// assert(), abort() and a pure virtual call all end in the safe state; the
+// watchdog then resets the chip. None of them pulls in newlib's stdio.
+extern "C" {
+[[noreturn]] void phalanx_assert_failed(const char*, int) { fault_safe_state(); }
+[[noreturn]] void __assert_func(const char*, int, const char*, const char*) { fault_safe_state(); }
+[[noreturn]] void abort() { fault_safe_state(); }
+[[noreturn]] void __cxa_pure_virtual() { fault_safe_state(); }
+int atexit(void (*)()) { return 0; }
+}

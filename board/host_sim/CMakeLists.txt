@@ -10,3 +10,10 @@ target_link_libraries(phalanx_host_sim
 
 add_executable(host_sim main.cpp)
 target_link_libraries(host_sim PRIVATE phalanx_host_sim CLI11::CLI11 phalanx_warnings)
+
+# The application scenario on the host (board/sim/app_scenario.hpp): exit 1
+# if a scripted step or the tracking requirement fails.
+foreach(scalar IN ITEMS float q16)
+  add_test(NAME host_sim.app_scenario.${scalar} COMMAND host_sim --scenario app-steps --scalar ${scalar})
+  set_tests_properties(host_sim.app_scenario.${scalar} PROPERTIES LABELS "integration;scenario")
+endforeach()

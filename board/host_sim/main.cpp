@@ -6,6 +6,9 @@
 //   host_sim --scenario step --duration 2     run, flexion step of +20 deg at 0.2 s
 //   host_sim --scenario identify --motor 1    identification of motor 2 (index 1)
 //   host_sim --scenario heartbeat-loss        run; the host stops its heartbeat at 0.5 s
+//   host_sim --scenario app-steps             the application scenario (board/sim/app_scenario.hpp):
+//                                             prints its `scenario ...` lines, exit 1 if a
+//                                             step or a requirement fails
 //   options: --rate <Hz>, --realtime, --every <cycles>, --scalar float|q16
 #include <cmath>
 #include <cstdio>
@@ -14,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "board/host_sim/host_sim.hpp"
+#include "board/sim/app_scenario.hpp"
 #include "control/fixed/fixed.hpp"
 
 namespace {
@@ -38,8 +42,57 @@ void report(const char* what, firmware::CommandResult r) {
   if (!r.ok()) std::printf("# %s refused: %.*s\n", what, static_cast<int>(to_string(r.error).size()), to_string(r.error).data());
 }
 
+// The Out of put_app_scenario_line() on the host.
+struct LineOut {
+  std::string s;
+  LineOut& text(const char* t) {
+    s += t;
+    return *this;
+  }
+  LineOut& real(double v, int decimals) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+    s += buf;
+    return *this;
+  }
+  LineOut& dec(long long v) {
+    s += std::to_string(v);
+    return *this;
+  }
+};
+
+// The application scenario, the same script as on the emulated boards
+// (tests/target/test_app_scenario.cpp); scenario.compare.app.* compares.
+template <typename Scalar>
+int run_app_steps(const Args& a) {
+  HostSimOptions o;
+  o.start_theta = sim::app_scenario_start_theta();
+  BasicHostSim<Scalar> sim(o);
+  (void)sim.boot();
+  const sim::AppScenarioResult r = sim::run_app_scenario(sim);
+  const char* scalar = a.scalar == "q16" ? "q16" : "float";
+  if (!r.ok) {
+    std::printf("# app scenario failed: %s (fault=%.*s)\n", r.failure, static_cast<int>(to_string(r.fault).size()),
+                to_string(r.fault).data());
+    return 1;
+  }
+  bool meets = true;
+  for (const bool flexion : {true, false}) {
+    const sim::ScenarioMetrics& m = flexion ? r.flexion : r.abduction;
+    LineOut line;
+    sim::put_app_scenario_line(line, flexion, scalar, m);
+    std::printf("%s\n", line.s.c_str());
+    meets = meets && sim::app_phase_meets_requirement(m);
+  }
+  std::printf("# cycles=%u samples_missed=%u stale=%u late_refusals=%u\n", r.cycles, r.samples_missed,
+              r.stale_samples, r.late_refusals);
+  if (!meets) std::printf("# a step phase misses the requirement\n");
+  return meets ? 0 : 1;
+}
+
 template <typename Scalar>
 int run(const Args& a) {
+  if (a.scenario == "app-steps") return run_app_steps<Scalar>(a);
   HostSimOptions o;
   o.realtime = a.realtime;
   BasicHostSim<Scalar> sim(o);
@@ -119,7 +172,7 @@ int run(const Args& a) {
 int main(int argc, char** argv) {
   Args a;
   CLI::App cli{"host_sim: the finger application against the simulated finger"};
-  cli.add_option("--scenario", a.scenario, "idle | step | identify | heartbeat-loss");
+  cli.add_option("--scenario", a.scenario, "idle | step | identify | heartbeat-loss | app-steps");
   cli.add_option("--duration", a.duration, "simulated seconds");
   cli.add_option("--rate", a.rate, "loop rate (Hz), stored and booted");
   cli.add_flag("--realtime", a.realtime, "pace the loop to the wall clock");

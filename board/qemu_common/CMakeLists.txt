@@ -20,6 +20,12 @@ function(phalanx_qemu_board)
     PHALANX_BOARD_NAME="${PHALANX_BOARD}" PHALANX_SCALAR_${scalar_upper}=1 PHALANX_TARGET_QEMU=1)
   target_link_options(phalanx_board INTERFACE -T${dir}/mps2.ld)
   set_property(TARGET phalanx_board APPEND PROPERTY INTERFACE_LINK_DEPENDS ${dir}/mps2.ld)
+  # The plant-in-the-loop application board (plant_board.hpp): the loop
+  # (SysTick + PendSV) as a library of its own, so that only the images that
+  # run the application get its PendSV handler.
+  add_library(phalanx_qemu_app STATIC ${dir}/app_loop.cpp)
+  target_include_directories(phalanx_qemu_app PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(phalanx_qemu_app PUBLIC phalanx_board phalanx_plant phalanx_firmware_app PRIVATE phalanx_warnings)
   set(PHALANX_QEMU_MACHINE ${ARG_MACHINE} CACHE INTERNAL "QEMU machine of this board")
   set(PHALANX_QEMU_CPU ${ARG_CPU} CACHE INTERNAL "QEMU CPU of this board")
   set(PHALANX_BOARD_SCALAR ${ARG_SCALAR} CACHE INTERNAL "scalar type the board's control code uses")

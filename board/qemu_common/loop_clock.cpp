@@ -25,6 +25,27 @@ bool LoopClock::start(std::uint32_t rate_hz, Hook hook) {
   return true;
 }
 
+void LoopClock::install(Hook hook, std::uint8_t priority) {
+  using namespace mps2;
+  g_hook = hook;
+  reg(kScbShpr3) = (reg(kScbShpr3) & 0x00FF'FFFFU) | (static_cast<std::uint32_t>(priority) << 24);
+}
+
+bool LoopClock::start_cycles(std::uint32_t cycles) {
+  using namespace mps2;
+  if (cycles < 2U || cycles - 1U > 0x00FF'FFFFU) return false;
+  reg(kSysTickCsr) = 0U;
+  reg(kSysTickRvr) = cycles - 1U;
+  reg(kSysTickCvr) = 0U;
+  reg(kSysTickCsr) = kSysTickClkSourceCpu | kSysTickTickInt | kSysTickEnable;
+  return true;
+}
+
+void LoopClock::pend() {
+  mps2::reg(mps2::kScbIcsr) = mps2::kIcsrPendStSet;
+  asm volatile("dsb\n\tisb" ::: "memory");
+}
+
 void LoopClock::stop() { mps2::reg(mps2::kSysTickCsr) = 0U; }
 
 std::uint32_t LoopClock::ticks() { return g_ticks; }

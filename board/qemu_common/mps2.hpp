@@ -13,6 +13,9 @@ inline volatile std::uint32_t& reg(std::uintptr_t addr) { return *reinterpret_ca
 inline constexpr std::uint32_t kSysClkHz = 25'000'000;
 
 // --- System control block ---------------------------------------------
+inline constexpr std::uintptr_t kScbIcsr = 0xE000'ED04;   // interrupt control and state
+inline constexpr std::uint32_t kIcsrPendStSet = 1U << 26;  // set SysTick pending
+inline constexpr std::uint32_t kIcsrPendSvSet = 1U << 28;  // set PendSV pending
 inline constexpr std::uintptr_t kScbShpr3 = 0xE000'ED20;  // SysTick / PendSV priority
 inline constexpr std::uintptr_t kScbShcsr = 0xE000'ED24;  // fault handler enables
 inline constexpr std::uintptr_t kScbCfsr = 0xE000'ED28;   // configurable fault status

@@ -340,7 +340,7 @@ void FingerPlant::substep(double h) {
     for (int k = 0; k < 2; ++k) {
       v_next(k + 1) = chosen.v[k];
       f(k + 1) = chosen.f[k];
-      stuck[static_cast<std::size_t>(k + 1)] = chosen.stuck[k];
+      stuck[static_cast<std::size_t>(k) + 1] = chosen.stuck[k];
     }
   }
 

@@ -120,7 +120,7 @@ class Fixed {
   constexpr Fixed& operator/=(Fixed b) { return *this = *this / b; }
 
   friend constexpr bool operator==(Fixed a, Fixed b) = default;
-  friend constexpr auto operator<=>(Fixed a, Fixed b) = default;
+  friend constexpr auto operator<=>(Fixed a, Fixed b) = default;  // NOLINT(modernize-use-nullptr): clang-tidy 14 false positive on defaulted <=>
 
  private:
   static constexpr raw_type saturate(wide_type v) {
@@ -166,7 +166,7 @@ class Fixed {
   }
   template <typename F>
   static constexpr raw_type from_floating(F value) {
-    if (!(value == value)) return 0;  // NaN maps to zero, not to an arbitrary raw value
+    if (__builtin_isnan(value)) return 0;  // NaN maps to zero, not to an arbitrary raw value
     const F scaled = value * static_cast<F>(one_raw);  // exact: a power of two (or +-inf)
     // 2^31 and -2^31 are exact in every floating type, INT32_MAX is not in float.
     constexpr F hi = F(2147483648.0);

@@ -53,7 +53,7 @@ struct RangeChecker {
 
   void operator()(const ParamMeta& m, const float& v) {
     if (!result.ok()) return;
-    if (!(v == v)) {
+    if (__builtin_isnan(v)) {
       result = Validation::fail(m.name, "not a number");
     } else if (v < m.min) {
       result = Validation::fail(m.name, "below its minimum");

@@ -400,7 +400,8 @@ class Identification {
   }
 
   [[nodiscard]] T level_velocity(std::uint32_t r) const {
-    const T fraction = T(0.25F * static_cast<float>(r / 2U + 1U));
+    // Runs come in pairs (negative, positive) per level: r / 2 is the level.
+    const T fraction = T(0.25F * static_cast<float>(r / 2U + 1U));  // NOLINT(bugprone-integer-division)
     const T v = v100_ * fraction;
     return (r % 2U) == 0U ? -v : v;
   }

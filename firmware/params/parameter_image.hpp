@@ -203,7 +203,7 @@ struct RangeCheck {
 
   void operator()(const ParamMeta& m, const float& v) {
     if (!result.ok()) return;
-    if (!(v == v)) {
+    if (__builtin_isnan(v)) {
       result = ParamResult::fail(ParamError::out_of_range, m.name, "not a number", group_name);
     } else if (v < m.min) {
       result = ParamResult::fail(ParamError::out_of_range, m.name, "below its minimum", group_name);

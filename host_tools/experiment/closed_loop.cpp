@@ -105,8 +105,12 @@ RunTrace run_typed(const RunSpec& spec, const sim::PlantParams& plant_params,
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
     if (spec.scenario == Scenario::external_torque && t >= spec.move_start_s) {
-      const double tau = spec.external_torque_nm *
-                         std::sin(2.0 * std::numbers::pi * spec.external_torque_hz * (t - spec.move_start_s));
+      // The hand (run_spec.hpp, hand_torque_nm): spring-damper from the hand's
+      // position to the finger's true position and velocity along the direction.
+      const sim::Truth& truth = plant.truth();
+      const double x = ext_dir.dot(truth.theta.tail<2>() - start.tail<2>());
+      const double xdot = ext_dir.dot(truth.theta_dot.tail<2>());
+      const double tau = hand_torque_nm(spec, t, x, xdot);
       plant.set_external_torque(Eigen::Vector3d(0.0, tau * ext_dir(0), tau * ext_dir(1)));
     }
     Eigen::Vector3d theta_ref;

@@ -11,6 +11,9 @@
 #include <thread>
 
 #include "host_tools/experiment/metrics.hpp"
+#ifdef PHALANX_HAVE_SIM
+#include "host_tools/experiment/closed_loop.hpp"
+#endif
 
 namespace phalanx::experiment {
 namespace {
@@ -201,7 +204,15 @@ ExperimentResult execute_experiment(const ExperimentOptions& opt) {
       }
     }
   }
-  r.findings = evaluate_findings(r.runs, r.friction_vs_dob, opt.bandwidth_rad_s);
+#ifdef PHALANX_HAVE_SIM
+  const control::FingerControllerConfig base = thumb_controller_defaults();
+#else
+  const control::FingerControllerConfig base{};
+#endif
+  const ExplainContext ctx = make_explain_context(opt.plant, base, control::BandwidthTuning{}, r.sweep);
+  r.findings = evaluate_findings(r.runs, r.friction_vs_dob, opt.bandwidth_rad_s, ctx);
+  r.sweep_findings = evaluate_sweep_findings(r.sweep);
+  r.sweep_analysis = sweep_analysis(ctx);
   r.requirements = evaluate_requirements(r.runs, opt.bandwidth_rad_s);
   log << jobs.size() << " distinct runs in "
       << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1) << " s on " << n_threads

@@ -147,7 +147,8 @@ nlohmann::ordered_json to_json(const Finding& f) {
           {"statement", f.statement},
           {"evaluated", f.evaluated},
           {"reproduced", f.reproduced},
-          {"evidence", f.evidence}};
+          {"evidence", f.evidence},
+          {"explanation", f.explanation}};
 }
 
 nlohmann::ordered_json to_json(const FrictionVsDobResult& r) {
@@ -159,7 +160,9 @@ nlohmann::ordered_json to_json(const FrictionVsDobResult& r) {
                         {"friction_peak_nm", number_or_null(m.friction_peak_nm)},
                         {"friction_rms_nm", number_or_null(m.friction_rms_nm)},
                         {"dob_peak_nm", number_or_null(m.dob_peak_nm)},
-                        {"dob_rms_nm", number_or_null(m.dob_rms_nm)}});
+                        {"dob_rms_nm", number_or_null(m.dob_rms_nm)},
+                        {"speed_peak_rad_s", number_or_null(m.speed_peak_rad_s)},
+                        {"speed_rms_rad_s", number_or_null(m.speed_rms_rad_s)}});
     }
     cases.push_back({{"case", std::string(to_string(c.which))},
                      {"controller", std::string(to_string(c.spec.controller))},
@@ -169,8 +172,13 @@ nlohmann::ordered_json to_json(const FrictionVsDobResult& r) {
                      {"scalar", std::string(to_string(c.spec.scalar))},
                      {"bandwidth_rad_s", c.spec.bandwidth_rad_s},
                      {"amplitude_deg", c.spec.amplitude_deg},
-                     {"external_torque_nm", c.spec.external_torque_nm},
-                     {"external_torque_hz", c.spec.external_torque_hz},
+                     {"hand_stiffness_nm_per_rad", c.spec.hand_stiffness_nm_per_rad},
+                     {"hand_damping_nms_per_rad", c.spec.hand_damping_nms_per_rad},
+                     {"hand_amplitude_deg", c.spec.hand_amplitude_deg},
+                     {"hand_frequency_hz", c.spec.hand_frequency_hz},
+                     {"motion_peak_deg", number_or_null(c.motion_peak_deg)},
+                     {"hand_torque_peak_nm", number_or_null(c.hand_torque_peak_nm)},
+                     {"hand_torque_rms_nm", number_or_null(c.hand_torque_rms_nm)},
                      {"torque_dob_feedback", c.spec.torque_dob_feedback},
                      {"window", "t >= move_start_s"},
                      {"motors", motors}});
@@ -191,6 +199,19 @@ nlohmann::ordered_json results_json(const ExperimentResult& r) {
   for (const auto& f : r.findings) j["findings"].push_back(to_json(f));
   j["requirements"] = nlohmann::ordered_json::array();
   for (const auto& f : r.requirements) j["requirements"].push_back(to_json(f));
+  j["sweep_findings"] = nlohmann::ordered_json::array();
+  for (const auto& row : r.sweep_findings) {
+    nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+    for (const auto& c : row.cells) {
+      cells.push_back({{"bandwidth_rad_s", c.bandwidth_rad_s},
+                       {"evaluated", c.finding.evaluated},
+                       {"reproduced", c.finding.reproduced},
+                       {"evidence", c.finding.evidence}});
+    }
+    j["sweep_findings"].push_back(
+        {{"id", row.id}, {"direction", std::string(to_string(row.direction))}, {"cells", cells}});
+  }
+  j["sweep_analysis"] = r.sweep_analysis;
   j["failures"] = r.failures;
   return j;
 }
@@ -212,6 +233,38 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
   for (const auto& f : r.findings) {
     md << "| " << f.id << " | " << escape_md(f.statement) << " | **" << verdict(f) << "** | " << escape_md(f.evidence)
        << " |\n";
+  }
+  md << "\n### Why (explanations, computed from the numbers)\n\n";
+  for (const auto& f : r.findings) {
+    if (!f.explanation.empty()) md << "- **" << f.id << " (" << verdict(f) << ")**: " << escape_md(f.explanation) << '\n';
+  }
+  if (!r.sweep_findings.empty()) {
+    std::vector<double> bws;
+    for (const auto& c : r.sweep_findings.front().cells) bws.push_back(c.bandwidth_rad_s);
+    md << "\n### Finding x bandwidth (sweep: step, float, one direction per row)\n\n| finding | direction |";
+    for (const double bw : bws) md << ' ' << num(bw, 0) << " rad/s |";
+    md << "\n|---|---|";
+    for (std::size_t i = 0; i < bws.size(); ++i) md << "---|";
+    md << '\n';
+    for (const auto& row : r.sweep_findings) {
+      md << "| " << row.id << " | " << to_string(row.direction) << " |";
+      for (const auto& c : row.cells) {
+        const std::string& ev = c.finding.evidence;
+        int yes = 0;
+        int all = 0;
+        for (std::size_t p = ev.find('['); p != std::string::npos; p = ev.find('[', p + 1)) {
+          if (ev.compare(p, 5, "[yes]") == 0) ++yes;
+          if (ev.compare(p, 5, "[yes]") == 0 || ev.compare(p, 4, "[no]") == 0) ++all;
+        }
+        md << ' ' << (!c.finding.evaluated ? "n/a" : (c.finding.reproduced ? "**yes**" : "no")) << " (" << yes << "/"
+           << all << ") |";
+      }
+      md << '\n';
+    }
+    md << "\n(k/n: sub-checks that hold; the same thresholds as above, on the sweep's runs. F1-F3 on direction c "
+          "read \"abduction\" for \"flexion\", as the thesis does for Fig 5.19c/d. F4-F6 and P1-P4 need runs the "
+          "sweep does not have (directions e-h, blended, the §5.2 cases) and are judged at the default bandwidth "
+          "only.)\n";
   }
   md << "\nF1-F5 use the step runs in float at the default bandwidth; F6 repeats F1-F5 on the blended runs. "
         "Thresholds: see `host_tools/experiment/findings.hpp` (each is quoted in the evidence).\n\n";
@@ -251,6 +304,11 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
       }
     }
     metrics_table(md, rows, true);
+    if (!r.sweep_analysis.empty()) {
+      md << "Where each controller wins, by how much, and why (stiffness against stiction):\n\n";
+      for (const auto& line : r.sweep_analysis) md << "- " << escape_md(line) << '\n';
+      md << '\n';
+    }
     md << "Where each controller wins (lowest value per bandwidth and direction):\n\n"
        << "| direction | bandwidth (rad/s) | lowest RMS error | lowest cross peak | lowest steady-state |\n"
        << "|---|---|---|---|---|\n";
@@ -286,9 +344,10 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
       for (const auto& m : c.motors) {
         const double ratio = m.friction_rms_nm > 0 ? m.dob_rms_nm / m.friction_rms_nm : std::nan("");
         md << "| " << to_string(c.which) << " | " << to_string(c.spec.controller) << " | "
-           << (c.spec.scenario == Scenario::external_torque ? std::string("external torque ") +
-                                                                  num(c.spec.external_torque_nm, 2) + " N m, " +
-                                                                  num(c.spec.external_torque_hz, 2) + " Hz"
+           << (c.spec.scenario == Scenario::external_torque ? std::string("hand ") +
+                                                                  num(c.spec.hand_amplitude_deg, 1) + " deg, " +
+                                                                  num(c.spec.hand_frequency_hz, 2) + " Hz, k " +
+                                                                  num(c.spec.hand_stiffness_nm_per_rad, 0) + " N m/rad"
                                                             : std::string(to_string(c.spec.reference)) + " " +
                                                                   num(c.spec.amplitude_deg, 0) + " deg")
            << (c.spec.torque_dob_feedback ? " (DOB fed back)" : "") << " | " << m.motor << " | "

@@ -23,6 +23,8 @@ struct ExperimentResult {
   FrictionVsDobResult friction_vs_dob;               // §5.2
   std::vector<Finding> findings;                     // F1..F6, P1..P4
   std::vector<Finding> requirements;                 // R1..R4
+  std::vector<SweepFindingRow> sweep_findings;       // F1..F3 per sweep bandwidth (a and c)
+  std::vector<std::string> sweep_analysis;           // winners per bandwidth and why (Markdown)
   std::vector<std::string> failures;                 // runs that threw: "name: reason"
 };
 

@@ -100,6 +100,18 @@ Eigen::Vector2d cross_unit(Direction d) {
   return {-u.y(), u.x()};
 }
 
+double hand_position_rad(const RunSpec& s, double t) {
+  if (s.scenario != Scenario::external_torque || t < s.move_start_s) return 0.0;
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  return s.hand_amplitude_deg * kDegToRad * std::sin(kTwoPi * s.hand_frequency_hz * (t - s.move_start_s));
+}
+
+double hand_torque_nm(const RunSpec& s, double t, double x_rad, double xdot_rad_s) {
+  if (s.scenario != Scenario::external_torque || t < s.move_start_s) return 0.0;
+  return s.hand_stiffness_nm_per_rad * (hand_position_rad(s, t) - x_rad) - s.hand_damping_nms_per_rad * xdot_rad_s;
+}
+
 Eigen::Vector2d commanded_displacement_rad(const RunSpec& s) {
   constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
   return s.amplitude_deg * kDegToRad * direction_unit(s.direction);
@@ -119,7 +131,8 @@ std::string run_name(const RunSpec& s) {
   if (s.scenario != Scenario::tracking) {
     n += '-';
     n += to_string(s.scenario);
-    n += "-tau" + short_number(s.external_torque_nm) + "-hz" + short_number(s.external_torque_hz);
+    n += "-k" + short_number(s.hand_stiffness_nm_per_rad) + "-d" + short_number(s.hand_damping_nms_per_rad) + "-hamp" +
+         short_number(s.hand_amplitude_deg) + "-hz" + short_number(s.hand_frequency_hz);
   }
   if (s.torque_dob_feedback) n += "-dobfb";
   return n;

@@ -20,11 +20,10 @@ enum class Scalar { float32, fixed };
 /// What happens to the plant besides the reference.
 ///  tracking:        the reference moves by `amplitude_deg` along `direction`.
 ///  external_torque: the reference stays at the start (amplitude is ignored);
-///                   from move_start_s the plant's external joint torque input
-///                   gets tau_ext(t) = external_torque_nm * sin(2 pi
-///                   external_torque_hz (t - move_start_s)) along `direction`
-///                   (abd, flex components = external_torque_nm * unit vector):
-///                   the §5.2 "finger held and moved by hand" case.
+///                   from move_start_s a hand grips the finger and moves it:
+///                   the §5.2 "finger held and moved by hand" case. The hand is
+///                   a position source coupled to the finger by a spring-damper
+///                   along `direction` (see hand_torque_nm below).
 enum class Scenario { tracking, external_torque };
 
 inline constexpr Controller kAllControllers[] = {Controller::pd, Controller::pd_fc, Controller::frs,
@@ -86,12 +85,25 @@ struct RunSpec {
   double move_start_s = 0.5;        // step time, or start of the blended motion
   double blended_duration_s = 1.0;  // blended: time from start to rest at the target
   Scenario scenario = Scenario::tracking;
-  double external_torque_nm = 0;    // external_torque scenario: amplitude (N m)
-  double external_torque_hz = 0.5;  // external_torque scenario: frequency (Hz)
+  // external_torque scenario, the hand (see hand_torque_nm):
+  double hand_stiffness_nm_per_rad = 0;   // k_hand (N m/rad), grip stiffness hand -> finger
+  double hand_damping_nms_per_rad = 0;    // d_hand (N m s/rad), grip damping on the finger's velocity
+  double hand_amplitude_deg = 0;          // amplitude of the hand's motion (deg)
+  double hand_frequency_hz = 0.5;         // frequency of the hand's motion (Hz)
   bool torque_dob_feedback = false; // feed the torque-level DOB back (§5.2); off: observe only
 
   friend bool operator==(const RunSpec&, const RunSpec&) = default;
 };
+
+/// The hand of the external_torque scenario, a position source behind a
+/// spring-damper grip, acting along u = direction_unit(direction):
+///   theta_hand(t) = hand_amplitude sin(2 pi hand_frequency (t - move_start_s))   (t >= move_start_s)
+///   tau_ext(t)    = k_hand (theta_hand(t) - x) - d_hand xdot                    (N m, along u)
+/// with x = u.(theta - start) and xdot = u.theta_dot the finger's own position
+/// and velocity along u (rad, rad/s). Zero before move_start_s and in the
+/// tracking scenario. The joint torque applied is tau_ext * u (abd, flex).
+[[nodiscard]] double hand_position_rad(const RunSpec& s, double t);
+[[nodiscard]] double hand_torque_nm(const RunSpec& s, double t, double x_rad, double xdot_rad_s);
 
 /// Commanded joint displacement (abd, flex) in rad: amplitude * direction_unit.
 [[nodiscard]] Eigen::Vector2d commanded_displacement_rad(const RunSpec& s);

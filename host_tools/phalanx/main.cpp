@@ -55,6 +55,7 @@ bool parse_names(const std::vector<std::string>& names, const char* what, std::v
 
 struct ExperimentArgs {
   std::string plant;
+  std::string controller;
   std::string out = "out/experiment";
   double bandwidth = ex::kDefaultBandwidth_rad_s;
   std::vector<std::string> controllers, directions, references, scalars;
@@ -93,7 +94,14 @@ int run_experiment_command(const ExperimentArgs& a) {
     }
   }
   opt.plant = sim::params_to_json(plant);
-  const phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults();
+  phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults();
+  if (!a.controller.empty()) {
+    const sim::ParamLoadResult r = sim::load_param_file(a.controller, base);
+    if (!r.ok()) {
+      std::cerr << "phalanx experiment: controller file refused, nothing was run:\n" << r.to_string() << '\n';
+      return kExitBadInput;
+    }
+  }
   opt.runner = [plant, base](const ex::RunSpec& s) { return ex::run_closed_loop(s, plant, base); };
 #else
   std::cerr << "phalanx experiment: not available (this build has no simulated finger)\n";
@@ -106,21 +114,41 @@ int run_experiment_command(const ExperimentArgs& a) {
   return ex::run_experiment(opt);
 }
 
-int run_plant_dump(const std::string& path) {
+template <typename Config>
+int dump_params(const char* command, const std::string& path, const Config& cfg, const char* title) {
 #if defined(PHALANX_HAVE_SIM)
   try {
-    phalanx::sim::write_param_file(path, phalanx::sim::default_plant_params(),
-                                   "phalanx simulated finger: the thumb of the thesis (generated from the defaults)");
+    phalanx::sim::write_param_file(path, cfg, title);
   } catch (const std::exception& e) {
-    std::cerr << "phalanx plant --dump: " << e.what() << '\n';
+    std::cerr << "phalanx " << command << " --dump: " << e.what() << '\n';
     return kExitRunFailure;
   }
   std::cout << "wrote " << path << '\n';
   return kExitOk;
 #else
   (void)path;
-  std::cerr << "phalanx plant --dump: not available (this build has no simulated finger)\n";
+  (void)cfg;
+  (void)title;
+  std::cerr << "phalanx " << command << " --dump: not available (this build has no parameter files)\n";
   return kExitBadInput;
+#endif
+}
+
+int dump_plant(const std::string& path) {
+#if defined(PHALANX_HAVE_SIM)
+  return dump_params("plant", path, phalanx::sim::default_plant_params(),
+                     "phalanx simulated finger: the thumb of the thesis (generated from the defaults)");
+#else
+  return dump_params("plant", path, 0, "");
+#endif
+}
+
+int dump_controller(const std::string& path) {
+#if defined(PHALANX_HAVE_SIM)
+  return dump_params("controller", path, ex::thumb_controller_defaults(),
+                     "phalanx finger controller: the thumb's parameter set (generated from the defaults)");
+#else
+  return dump_params("controller", path, 0, "");
 #endif
 }
 
@@ -133,6 +161,9 @@ int main(int argc, char** argv) {
   ExperimentArgs ea;
   CLI::App* exp = app.add_subcommand("experiment", "reproduce SPEC §5 on the simulated thumb");
   exp->add_option("--plant", ea.plant, "plant parameter file (TOML); default: the built-in thumb")
+      ->check(CLI::ExistingFile);
+  exp->add_option("--controller", ea.controller,
+                  "controller parameter file (TOML); its gains are re-tuned per run by the bandwidth rule")
       ->check(CLI::ExistingFile);
   exp->add_option("--out", ea.out, "output directory")->capture_default_str();
   exp->add_option("--bandwidth", ea.bandwidth, "nominal closed-loop bandwidth (rad/s)")
@@ -150,6 +181,10 @@ int main(int argc, char** argv) {
   std::string dump_path;
   CLI::App* plant = app.add_subcommand("plant", "plant parameter files");
   plant->add_option("--dump", dump_path, "write the default plant parameter file to FILE")->required();
+  std::string controller_dump_path;
+  CLI::App* controller = app.add_subcommand("controller", "controller parameter files");
+  controller->add_option("--dump", controller_dump_path, "write the thumb's controller parameter file to FILE")
+      ->required();
 
   try {
     app.parse(argc, argv);
@@ -159,7 +194,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (exp->parsed()) return run_experiment_command(ea);
-    if (plant->parsed()) return run_plant_dump(dump_path);
+    if (plant->parsed()) return dump_plant(dump_path);
+    if (controller->parsed()) return dump_controller(controller_dump_path);
   } catch (const std::exception& e) {
     std::cerr << "phalanx: " << e.what() << '\n';
     return kExitRunFailure;

@@ -14,6 +14,11 @@ if(TARGET phalanx)
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_plant_${case} -DCASE=${case}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_plant.cmake)
     set_tests_properties(experiment_cli_bad_plant_${case} PROPERTIES LABELS unit)
+    add_test(NAME experiment_cli_bad_controller_${case}
+             COMMAND ${CMAKE_COMMAND} -DPHALANX=$<TARGET_FILE:phalanx>
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad_controller_${case} -DCASE=${case} -DKIND=controller
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_plant.cmake)
+    set_tests_properties(experiment_cli_bad_controller_${case} PROPERTIES LABELS unit)
   endforeach()
   add_test(NAME experiment_cli_bad_name
            COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=2 "-DEXPECT_REGEX=unknown direction 'x'"

@@ -1,14 +1,18 @@
-# cmake -DPHALANX=<phalanx binary> -DWORK=<scratch dir> -DCASE=<wrong_unit|missing_key|out_of_range|syntax> -P cli_bad_plant.cmake
-# Makes a bad plant file from the default one and checks that
-# `phalanx experiment --plant` refuses it with exit code 2, a message naming
-# the file and the reason, and that nothing was run (no results.json).
+# cmake -DPHALANX=<phalanx binary> -DWORK=<scratch dir> -DCASE=<wrong_unit|missing_key|out_of_range|syntax>
+#       [-DKIND=plant|controller] -P cli_bad_plant.cmake
+# Makes a bad parameter file from the default one (`phalanx KIND --dump`) and
+# checks that `phalanx experiment --KIND` refuses it with exit code 2, a
+# message naming the file and the reason, and that nothing was run.
+if(NOT KIND)
+  set(KIND plant)
+endif()
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 set(good "${WORK}/thumb.toml")
 set(bad "${WORK}/bad_${CASE}.toml")
-execute_process(COMMAND "${PHALANX}" plant --dump "${good}" RESULT_VARIABLE rc OUTPUT_QUIET)
+execute_process(COMMAND "${PHALANX}" ${KIND} --dump "${good}" RESULT_VARIABLE rc OUTPUT_QUIET)
 if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "phalanx plant --dump failed: ${rc}")
+  message(FATAL_ERROR "phalanx ${KIND} --dump failed: ${rc}")
 endif()
 file(READ "${good}" text)
 if(CASE STREQUAL "wrong_unit")
@@ -27,7 +31,7 @@ else()
   message(FATAL_ERROR "unknown CASE ${CASE}")
 endif()
 file(WRITE "${bad}" "${text}")
-execute_process(COMMAND "${PHALANX}" experiment --plant "${bad}" --out "${WORK}/out" --no-plots
+execute_process(COMMAND "${PHALANX}" experiment --${KIND} "${bad}" --out "${WORK}/out" --no-plots
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message("${out}${err}")
 if(NOT rc EQUAL 2)
@@ -40,6 +44,6 @@ if(NOT "${err}" MATCHES "${expect}")
   message(FATAL_ERROR "message does not match '${expect}'")
 endif()
 if(EXISTS "${WORK}/out/results.json")
-  message(FATAL_ERROR "something ran on a refused plant file")
+  message(FATAL_ERROR "something ran on a refused ${KIND} file")
 endif()
 message("OK")

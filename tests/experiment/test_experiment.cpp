@@ -78,7 +78,7 @@ TEST(Experiment, PlanHasTheFullMatrixTheSweepAndTheFrictionCases) {
   const ex::ExperimentPlan p = ex::plan_experiment(opt);
   EXPECT_EQ(p.runs.size(), 4U * 8U * 2U * 2U);
   EXPECT_EQ(p.sweep.size(), 4U * 4U * 2U);
-  EXPECT_EQ(p.friction_vs_dob.size(), 5U);
+  EXPECT_EQ(p.friction_vs_dob.size(), 6U);
   std::set<std::string> names;
   for (const auto& s : p.runs) names.insert(ex::run_name(s));
   EXPECT_EQ(names.size(), p.runs.size());
@@ -133,7 +133,7 @@ TEST(Experiment, RunsEveryDistinctSpecOnceAndWritesTheReport) {
   std::set<std::string> controllers;
   for (const auto& r : j["runs"]) controllers.insert(r["controller"].get<std::string>());
   EXPECT_EQ(controllers, (std::set<std::string>{"pd", "pd_fc", "frs", "frs_fc"}));
-  EXPECT_EQ(j["friction_vs_dob"]["cases"].size(), 5U);
+  EXPECT_EQ(j["friction_vs_dob"]["cases"].size(), 6U);
   EXPECT_EQ(j["friction_vs_dob"]["cases"][0]["motors"].size(), 2U);
   EXPECT_EQ(j["findings"].size(), 10U);
   EXPECT_EQ(j["requirements"].size(), 4U);

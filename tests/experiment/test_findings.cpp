@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
 #include <map>
 #include <string>
 
@@ -244,4 +247,102 @@ TEST(Findings, FcOffComparisonNeedsTheModelOutput) {
   EXPECT_FALSE(by_id(fs, "P4").evaluated);
   EXPECT_FALSE(by_id(fs, "P4").reproduced);
   EXPECT_NE(by_id(fs, "P4").evidence.find("identically zero"), std::string::npos);
+}
+
+namespace {
+
+// A synthetic context: round numbers that make the explanations checkable by hand.
+ex::ExplainContext synthetic_context(std::vector<ex::RunResult> sweep) {
+  nlohmann::json plant;
+  auto v = [](double x) { return nlohmann::json{{"value", x}, {"unit", ""}}; };
+  plant["friction"]["motor2"] = {{"b", v(0.4)}, {"c", v(0.3)}, {"tau_s", v(0.4)}, {"asym", v(0.0)}};
+  plant["friction"]["motor3"] = {{"b", v(0.4)}, {"c", v(0.5)}, {"tau_s", v(0.7)}, {"asym", v(0.0)}};
+  plant["sensors"]["counts_per_rev"] = v(262144.0);
+  plant["actuator"]["kt"] = v(3.0);
+  plant["actuator"]["pwm_max"] = v(1.0);
+  phalanx::control::FingerControllerConfig base;
+  base.frs_base.nominal_inertia_2 = 2.0e-3F;
+  return ex::make_explain_context(plant, base, phalanx::control::BandwidthTuning{}, std::move(sweep));
+}
+
+// Sweep runs on a and c at 30..120 rad/s, PD+FC with its largest deviation at 60.
+std::vector<ex::RunResult> synthetic_sweep() {
+  std::vector<ex::RunResult> sweep;
+  for (const double bw : {30.0, 60.0, 90.0, 120.0}) {
+    for (const auto d : {Direction::a, Direction::c}) {
+      for (const auto c : ex::kAllControllers) {
+        ex::RunSpec k;
+        k.controller = c;
+        k.direction = d;
+        k.bandwidth_rad_s = bw;
+        ex::RunMetrics m = thesis_like(c, d);
+        if (c == Controller::pd_fc) m.cross_axis_peak_deg = bw == 60 ? 2.2 : 0.2;
+        if (c == Controller::frs_fc) m.rms_error_deg = bw == 30 ? 0.4 : 0.5;  // FC helps FRS at 30 only
+        sweep.push_back({k, m});
+      }
+    }
+  }
+  return sweep;
+}
+
+}  // namespace
+
+TEST(Explanations, MakeContextReadsThePlantAndTheTuning) {
+  const auto ctx = synthetic_context({});
+  EXPECT_DOUBLE_EQ(ctx.motor3.tau_s, 0.7);
+  EXPECT_DOUBLE_EQ(ctx.motor2.c, 0.3);
+  EXPECT_DOUBLE_EQ(ctx.drive_torque_nm, 3.0);
+  EXPECT_NEAR(ctx.nominal_inertia, 2e-3, 1e-9);
+  EXPECT_DOUBLE_EQ(ctx.dob_ratio, 12.0);
+  // Missing keys stay unknown; the explanation says so instead of inventing numbers.
+  const auto empty = ex::make_explain_context(nlohmann::json::object(), {}, {}, {});
+  EXPECT_TRUE(std::isnan(empty.motor3.tau_s));
+}
+
+TEST(Explanations, EveryFindingIsExplainedWithItsNumbers) {
+  auto runs = runs_like_thesis();
+  // Break F3: PD+FC's deviation is small (as on the simulated thumb).
+  metrics_of(runs, Controller::pd_fc, Direction::a, ex::Reference::step).cross_axis_peak_deg = 0.16;
+  const auto ctx = synthetic_context(synthetic_sweep());
+  const auto fs = ex::evaluate_findings(runs, fvd_like_thesis(), 120.0, ctx);
+  for (const auto& f : fs) EXPECT_FALSE(f.explanation.empty()) << f.id;
+  const auto& f3 = by_id(fs, "F3");
+  ASSERT_FALSE(f3.reproduced);
+  // kp = 2e-3 x 120^2 = 28.8 N m/rad; 5 deg = 0.0873 rad -> kp dq3 = 2.513 N m > tau_s3 0.7.
+  EXPECT_NE(f3.explanation.find("28.8 N m/rad"), std::string::npos) << f3.explanation;
+  EXPECT_NE(f3.explanation.find("2.513 N m > breakaway 0.700"), std::string::npos) << f3.explanation;
+  EXPECT_NE(f3.explanation.find("0.160 deg = 3 %"), std::string::npos) << f3.explanation;
+  // The window where motor 3 barely moves: sqrt(0.4 / (2e-3 x 0.08727)) = 47.9, sqrt(0.7 / ...) = 63.3 rad/s.
+  EXPECT_NE(f3.explanation.find("47.9 < w < 63.3 rad/s"), std::string::npos) << f3.explanation;
+  // From the sweep: the largest deviation and where, and that 60 rad/s leaves motor 3 stuck (0.628 <= 0.7).
+  EXPECT_NE(f3.explanation.find("Largest at 60 rad/s: 2.200 deg = 44 % of A"), std::string::npos) << f3.explanation;
+  EXPECT_NE(f3.explanation.find("0.628 N m <= breakaway 0.700 N m (stays stuck)"), std::string::npos);
+  // F2: FC's effect on FRS per swept bandwidth (-33 % at 30 with 0.6 -> 0.4; g = 360 there).
+  const auto& f2 = by_id(fs, "F2");
+  EXPECT_NE(f2.explanation.find("30: -33 % (g 360)"), std::string::npos) << f2.explanation;
+  // F5 quotes the friction ratio c3/c2 = 0.5/0.3.
+  EXPECT_NE(by_id(fs, "F5").explanation.find("c3/c2 = 1.67"), std::string::npos) << by_id(fs, "F5").explanation;
+  // F6 is reproduced here and says so.
+  EXPECT_NE(by_id(fs, "F6").explanation.find("Reproduced"), std::string::npos);
+  // P1 quotes the hand's stiffness.
+  EXPECT_NE(by_id(fs, "P1").explanation.find("k 500 N m/rad"), std::string::npos) << by_id(fs, "P1").explanation;
+}
+
+TEST(Explanations, SweepTableAndWinners) {
+  const auto sweep = synthetic_sweep();
+  const auto rows = ex::evaluate_sweep_findings(sweep);
+  ASSERT_EQ(rows.size(), 6U);  // F1, F2, F3 on a and c
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.cells.size(), 4U);
+    EXPECT_DOUBLE_EQ(row.cells[0].bandwidth_rad_s, 30.0);
+  }
+  // F3 on a holds only at 60 rad/s (2.2 > 2 x 0.8 and >= 2.5? no: 2.2 < 2.5) -> not at any.
+  for (const auto& c : rows[4].cells) EXPECT_FALSE(c.finding.reproduced) << c.finding.evidence;
+  const auto lines = ex::sweep_analysis(synthetic_context(sweep));
+  ASSERT_EQ(lines.size(), 8U);  // a and c x 4 bandwidths
+  // At 30 rad/s on a: FRS+FC 0.4 beats FRS 0.6 by 0.2 deg (33 %); PD kp = 1.8 N m/rad.
+  EXPECT_NE(lines[0].find("lowest RMS error: **frs_fc** 0.400 deg, ahead of frs 0.600 by 0.200 deg (33 %)"),
+            std::string::npos)
+      << lines[0];
+  EXPECT_NE(lines[0].find("1.8 N m/rad"), std::string::npos) << lines[0];
 }

@@ -83,3 +83,21 @@ TEST(RunSpec, CommandedDisplacementAndNames) {
         }
   EXPECT_EQ(names.size(), 128U);
 }
+
+TEST(RunSpec, HandTorqueIsASpringDamperFromTheHandPosition) {
+  ex::RunSpec s;
+  s.scenario = ex::Scenario::external_torque;
+  s.hand_stiffness_nm_per_rad = 50.0;
+  s.hand_damping_nms_per_rad = 0.5;
+  s.hand_amplitude_deg = 5.0;
+  s.hand_frequency_hz = 0.5;
+  s.move_start_s = 0.5;
+  // t = 1.0 s: a quarter period after the start, the hand is at +5 deg = 0.0872665 rad.
+  EXPECT_NEAR(ex::hand_position_rad(s, 1.0), 0.0872665, 1e-6);
+  // Finger at 0.02 rad moving at 0.1 rad/s: 50 (0.0872665 - 0.02) - 0.5 x 0.1 = 3.313325 N m.
+  EXPECT_NEAR(ex::hand_torque_nm(s, 1.0, 0.02, 0.1), 3.313325, 1e-5);
+  // Before the hand grips, and in the tracking scenario: no torque.
+  EXPECT_EQ(ex::hand_torque_nm(s, 0.4, 0.02, 0.1), 0.0);
+  s.scenario = ex::Scenario::tracking;
+  EXPECT_EQ(ex::hand_torque_nm(s, 1.0, 0.02, 0.1), 0.0);
+}

@@ -45,3 +45,23 @@ foreach(board IN ITEMS "m4;mps2-an386;cortex-m4;${PHALANX_QEMU_M4_DIR}" "m3;mps2
   set_tests_properties(scenario.compare.qemu-${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
     LABELS "integration;qemu;scenario")
 endforeach()
+
+# The application scenario (board/sim/app_scenario.hpp): the whole finger
+# application against the plant, host_sim --scenario app-steps against
+# tests/target/test_app_scenario.elf, float on the M4, Q16 on the M3, with
+# the tolerances above (the same reasoning: the float runs differ by
+# rounding only, the Q16 runs must be equal).
+foreach(board IN ITEMS "m4;mps2-an386;cortex-m4;${PHALANX_QEMU_M4_DIR};float"
+                       "m3;mps2-an385;cortex-m3;${PHALANX_QEMU_M3_DIR};q16")
+  list(GET board 0 name)
+  list(GET board 1 machine)
+  list(GET board 2 cpu)
+  list(GET board 3 dir)
+  list(GET board 4 scalar)
+  add_test(NAME scenario.compare.app.qemu-${name}
+    COMMAND sh ${PROJECT_SOURCE_DIR}/tests/target/compare_scenario.sh ${PHALANX_QEMU_ARM} ${machine} ${cpu}
+            ${dir}/tests/target/test_app_scenario.elf 0.002 0.05 2e-9
+            -- $<TARGET_FILE:host_sim> --scenario app-steps --scalar ${scalar})
+  set_tests_properties(scenario.compare.app.qemu-${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+    LABELS "integration;qemu;scenario")
+endforeach()

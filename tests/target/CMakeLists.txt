@@ -22,6 +22,11 @@ endforeach()
 # that the host build's scenario.compare test checks against its own.
 phalanx_add_target_test(test_closed_loop SOURCES test_closed_loop.cpp LIBS phalanx_plant phalanx::control TIMEOUT 300 LABELS scenario)
 
+# The finger application (firmware/app) with the plant in the loop
+# (board/qemu_common/plant_board.hpp, board/sim/app_scenario.hpp); its lines
+# are compared with host_sim --scenario app-steps by scenario.compare.app.*.
+phalanx_add_target_test(test_app_scenario SOURCES test_app_scenario.cpp LIBS phalanx_qemu_app TIMEOUT 300 LABELS scenario)
+
 # Failures that must be reported as such: a fault and an Eigen assertion
 # each end the emulation with their own exit status and a FATAL line.
 function(phalanx_add_target_expect name rc regex)

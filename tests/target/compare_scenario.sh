@@ -14,16 +14,25 @@
 # came to rest in the friction band) within tol_float_settle; and the same
 # saturated flag and step count. Exit 0 = match, 1 = mismatch or a failed run, 77 = skipped
 # (no QEMU, or the image is not built: the cross build is a separate tree).
+# With PHALANX_REQUIRE_TARGET_IMAGES=1 in the environment (toolchain/run-tests
+# sets it: every preset is built before any ctest runs) a missing QEMU or
+# image is a FAILURE (exit 1), never a skip.
 set -u
 qemu=$1 machine=$2 cpu=$3 image=$4 tol_float=$5 tol_settle=$6 tol_q16=$7
 shift 7
 [ "${1:-}" = "--" ] && shift
 
+missing() {
+  if [ "${PHALANX_REQUIRE_TARGET_IMAGES:-0}" = "1" ]; then
+    echo "FAIL: $1 (PHALANX_REQUIRE_TARGET_IMAGES=1: the images must be there)"; exit 1
+  fi
+  echo "SKIP: $1"; exit 77
+}
 if [ ! -x "$qemu" ] && ! command -v "$qemu" >/dev/null 2>&1; then
-  echo "SKIP: no qemu-system-arm ($qemu)"; exit 77
+  missing "no qemu-system-arm ($qemu)"
 fi
 if [ ! -f "$image" ]; then
-  echo "SKIP: $image is not built (build its cross preset first)"; exit 77
+  missing "$image is not built (build its cross preset first)"
 fi
 
 tmp=$(mktemp -d) || exit 1
