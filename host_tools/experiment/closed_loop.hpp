@@ -12,9 +12,9 @@ namespace phalanx::experiment {
 
 /// The experiment's fixed setting, every value a parameter with its unit.
 struct ClosedLoopSetup {
-  double start_dist_deg = 20.0;  // initial distal joint angle
-  double start_abd_deg = 0.0;    // initial abduction
-  double start_flex_deg = 30.0;  // initial flexion: mid-range, 10 deg from nothing
+  double start_dist_deg = 20.0;          // initial distal joint angle
+  double start_abd_deg = 0.0;            // initial abduction
+  double start_flex_deg = 30.0;          // initial flexion: mid-range, 10 deg from nothing
   double blended_accel_fraction = 0.25;  // share of the blended move spent accelerating (Fig 5.9)
 };
 

@@ -106,7 +106,8 @@ ExperimentPlan plan_experiment(const ExperimentOptions& opt) {
     }
   }
   if (opt.friction_vs_dob) {
-    for (const FvdCase c : kAllFvdCases) p.friction_vs_dob.emplace_back(c, friction_vs_dob_spec(c, opt.bandwidth_rad_s));
+    for (const FvdCase c : kAllFvdCases)
+      p.friction_vs_dob.emplace_back(c, friction_vs_dob_spec(c, opt.bandwidth_rad_s));
   }
   return p;
 }

@@ -25,21 +25,21 @@ using Runner = std::function<RunTrace(const RunSpec&)>;
 
 struct ExperimentOptions {
   std::filesystem::path out_dir = "out/experiment";
-  std::optional<std::filesystem::path> plant_file;  // recorded in the report; loading is the caller's
-  nlohmann::json plant = nlohmann::json::object();  // the plant parameters used, written under "plant"
-  double bandwidth_rad_s = kDefaultBandwidth_rad_s;                      // default bandwidth of the main runs and the §5.2 cases
+  std::optional<std::filesystem::path> plant_file;   // recorded in the report; loading is the caller's
+  nlohmann::json plant = nlohmann::json::object();   // the plant parameters used, written under "plant"
+  double bandwidth_rad_s = kDefaultBandwidth_rad_s;  // default bandwidth of the main runs and the §5.2 cases
   std::vector<Controller> controllers{std::begin(kAllControllers), std::end(kAllControllers)};
   std::vector<Direction> directions{std::begin(kAllDirections), std::end(kAllDirections)};
   std::vector<Reference> references{std::begin(kAllReferences), std::end(kAllReferences)};
   std::vector<Scalar> scalars{std::begin(kAllScalars), std::end(kAllScalars)};
-  bool sweep = true;                                    // the bandwidth sweep
-  std::vector<double> sweep_bandwidths{30, 60, 90, 120};  // rad/s
+  bool sweep = true;                                                    // the bandwidth sweep
+  std::vector<double> sweep_bandwidths{30, 60, 90, 120};                // rad/s
   std::vector<Direction> sweep_directions{Direction::a, Direction::c};  // step, float, the chosen controllers
-  bool friction_vs_dob = true;                          // the §5.2 cases
-  bool plots = true;                                    // plot data, script and gnuplot
-  unsigned threads = 2;                                 // worker threads over runs (>= 1)
-  Runner runner;                                        // required
-  std::ostream* log = nullptr;                          // progress; nullptr = std::cout
+  bool friction_vs_dob = true;                                          // the §5.2 cases
+  bool plots = true;                                                    // plot data, script and gnuplot
+  unsigned threads = 2;                                                 // worker threads over runs (>= 1)
+  Runner runner;                                                        // required
+  std::ostream* log = nullptr;                                          // progress; nullptr = std::cout
 };
 
 struct ExperimentPlan {

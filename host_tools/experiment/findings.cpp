@@ -54,9 +54,7 @@ class Checks {
   std::string evidence_;
 };
 
-std::string label(Controller c, Direction d) {
-  return std::string(to_string(c)) + "/" + std::string(to_string(d));
-}
+std::string label(Controller c, Direction d) { return std::string(to_string(c)) + "/" + std::string(to_string(d)); }
 
 struct Ctx {
   const std::vector<RunResult>& runs;
@@ -81,9 +79,9 @@ Finding f1(const Ctx& x) {
     const RunResult* pd = x.get(Controller::pd, d, ch);
     const RunResult* frs = x.get(Controller::frs, d, ch);
     if (pd == nullptr || frs == nullptr) continue;
-    ch.check(frs->metrics.rms_error_deg < pd->metrics.rms_error_deg,
-             std::string(to_string(d)) + ": RMS error frs " + num(frs->metrics.rms_error_deg) + " < pd " +
-                 num(pd->metrics.rms_error_deg) + " deg");
+    ch.check(frs->metrics.rms_error_deg < pd->metrics.rms_error_deg, std::string(to_string(d)) + ": RMS error frs " +
+                                                                         num(frs->metrics.rms_error_deg) + " < pd " +
+                                                                         num(pd->metrics.rms_error_deg) + " deg");
     ch.check(frs->metrics.cross_axis_peak_deg < pd->metrics.cross_axis_peak_deg,
              std::string(to_string(d)) + ": peak abduction deviation frs " + num(frs->metrics.cross_axis_peak_deg) +
                  " < pd " + num(pd->metrics.cross_axis_peak_deg) + " deg");
@@ -105,16 +103,15 @@ Finding f2(const Ctx& x) {
     ch.check(b.overshoot_pct <= a.overshoot_pct + kSmootherOvershootSlack_pp,
              dn + ": smoother, overshoot frs_fc " + num(b.overshoot_pct, 2) + " <= frs " + num(a.overshoot_pct, 2) +
                  " + " + num(kSmootherOvershootSlack_pp, 1) + " %");
-    ch.check(b.rms_error_deg < a.rms_error_deg,
-             dn + ": better transient, RMS error frs_fc " + num(b.rms_error_deg) + " < frs " + num(a.rms_error_deg) +
-                 " deg");
-    ch.check(b.cross_axis_peak_deg < a.cross_axis_peak_deg,
-             dn + ": less deviation, peak cross-axis frs_fc " + num(b.cross_axis_peak_deg) + " < frs " +
-                 num(a.cross_axis_peak_deg) + " deg");
+    ch.check(b.rms_error_deg < a.rms_error_deg, dn + ": better transient, RMS error frs_fc " + num(b.rms_error_deg) +
+                                                    " < frs " + num(a.rms_error_deg) + " deg");
+    ch.check(b.cross_axis_peak_deg < a.cross_axis_peak_deg, dn + ": less deviation, peak cross-axis frs_fc " +
+                                                                num(b.cross_axis_peak_deg) + " < frs " +
+                                                                num(a.cross_axis_peak_deg) + " deg");
     const double margin = std::max(kSseBetterRel * a.steady_state_error_deg, kSseBetterAbs_deg);
     const bool better = b.steady_state_error_deg < a.steady_state_error_deg - margin;
-    ch.check(!better, dn + ": steady-state error not better, frs_fc " + num(b.steady_state_error_deg, 4) +
-                          " vs frs " + num(a.steady_state_error_deg, 4) +
+    ch.check(!better, dn + ": steady-state error not better, frs_fc " + num(b.steady_state_error_deg, 4) + " vs frs " +
+                          num(a.steady_state_error_deg, 4) +
                           " deg (better would be below frs by more than max(10 %, 0.005 deg) = " + num(margin, 4) +
                           ")");
   }
@@ -159,8 +156,8 @@ Finding f4(const Ctx& x) {
     const double a = frs->metrics.rms_error_deg;
     const double b = fc->metrics.rms_error_deg;
     ch.check(std::abs(a - b) <= kAlikeRel * std::max(a, b),
-             std::string(to_string(d)) + ": FRS alike with and without FC, RMS frs " + num(a) + " vs frs_fc " +
-                 num(b) + " deg (within 25 % of the larger)");
+             std::string(to_string(d)) + ": FRS alike with and without FC, RMS frs " + num(a) + " vs frs_fc " + num(b) +
+                 " deg (within 25 % of the larger)");
   }
   for (const Direction d : {Direction::e, Direction::f, Direction::g, Direction::h}) {
     const RunResult* pdfc = x.get(Controller::pd_fc, d, ch);
@@ -171,7 +168,8 @@ Finding f4(const Ctx& x) {
     const bool as_good = p <= (1.0 + kAlikeRel) * f;
     const bool motor2 = d == Direction::e || d == Direction::f;
     ch.check(motor2 ? as_good : !as_good,
-             std::string(to_string(d)) + (motor2 ? " (motor 2): PD+FC as good as FRS+FC" : " (motor 3): PD+FC not as good as FRS+FC") +
+             std::string(to_string(d)) +
+                 (motor2 ? " (motor 2): PD+FC as good as FRS+FC" : " (motor 3): PD+FC not as good as FRS+FC") +
                  ", RMS pd_fc " + num(p) + (as_good ? " <= " : " > ") + "1.25 x frs_fc " + num(f) + " deg");
   }
   return ch.finish("F4" + std::string(x.ref == Reference::step ? "" : "b"),
@@ -227,12 +225,18 @@ std::string mm(const MotorMagnitudes& m) {
 
 std::string_view to_string(FvdCase c) {
   switch (c) {
-    case FvdCase::external_torque: return "external_torque";
-    case FvdCase::step10: return "step10";
-    case FvdCase::blended10: return "blended10";
-    case FvdCase::fc_off_step10: return "fc_off_step10";
-    case FvdCase::fc_off_blended10: return "fc_off_blended10";
-    case FvdCase::external_torque_soft_hand: return "external_torque_soft_hand";
+    case FvdCase::external_torque:
+      return "external_torque";
+    case FvdCase::step10:
+      return "step10";
+    case FvdCase::blended10:
+      return "blended10";
+    case FvdCase::fc_off_step10:
+      return "fc_off_step10";
+    case FvdCase::fc_off_blended10:
+      return "fc_off_blended10";
+    case FvdCase::external_torque_soft_hand:
+      return "external_torque_soft_hand";
   }
   return "?";
 }
@@ -257,10 +261,22 @@ RunSpec friction_vs_dob_spec(FvdCase c, double bandwidth_rad_s, Scalar scalar) {
       s.hand_amplitude_deg = kHandAmplitude_deg;
       s.hand_frequency_hz = kHandFrequency_hz;
       break;
-    case FvdCase::step10: s.controller = Controller::frs_fc; s.reference = Reference::step; break;
-    case FvdCase::blended10: s.controller = Controller::frs_fc; s.reference = Reference::blended; break;
-    case FvdCase::fc_off_step10: s.controller = Controller::frs; s.reference = Reference::step; break;
-    case FvdCase::fc_off_blended10: s.controller = Controller::frs; s.reference = Reference::blended; break;
+    case FvdCase::step10:
+      s.controller = Controller::frs_fc;
+      s.reference = Reference::step;
+      break;
+    case FvdCase::blended10:
+      s.controller = Controller::frs_fc;
+      s.reference = Reference::blended;
+      break;
+    case FvdCase::fc_off_step10:
+      s.controller = Controller::frs;
+      s.reference = Reference::step;
+      break;
+    case FvdCase::fc_off_blended10:
+      s.controller = Controller::frs;
+      s.reference = Reference::blended;
+      break;
   }
   return s;
 }
@@ -354,14 +370,16 @@ std::vector<Finding> evaluate_friction_vs_dob(const FrictionVsDobResult& fvd) {
       ch.missing("external_torque case");
     } else {
       for (const auto& m : k->motors) {
-        const bool similar = m.dob_rms_nm <= kSimilarRatio * m.friction_rms_nm &&
-                             m.friction_rms_nm <= kSimilarRatio * m.dob_rms_nm;
-        ch.check(similar, mm(m) + " (similar: RMS ratio within [1/2, 2])" +
-                              (m.friction_peak_nm > kZeroTorque_nm ? "" : " [friction module output identically zero]"));
+        const bool similar =
+            m.dob_rms_nm <= kSimilarRatio * m.friction_rms_nm && m.friction_rms_nm <= kSimilarRatio * m.dob_rms_nm;
+        ch.check(similar,
+                 mm(m) + " (similar: RMS ratio within [1/2, 2])" +
+                     (m.friction_peak_nm > kZeroTorque_nm ? "" : " [friction module output identically zero]"));
       }
     }
-    out.push_back(ch.finish("P1", "external torque (finger held, moved by hand): friction module and torque DOB "
-                                  "outputs have similar magnitudes"));
+    out.push_back(ch.finish("P1",
+                            "external torque (finger held, moved by hand): friction module and torque DOB "
+                            "outputs have similar magnitudes"));
   }
   {
     Checks ch;
@@ -373,8 +391,9 @@ std::vector<Finding> evaluate_friction_vs_dob(const FrictionVsDobResult& fvd) {
                  mm(m) + " (much larger: DOB peak >= 2 x friction peak)");
       }
     }
-    out.push_back(ch.finish("P2", "10 deg step: the DOB output is much larger than the friction module's "
-                                  "(stiction over-compensation)"));
+    out.push_back(ch.finish("P2",
+                            "10 deg step: the DOB output is much larger than the friction module's "
+                            "(stiction over-compensation)"));
   }
   {
     Checks ch;
@@ -406,8 +425,9 @@ std::vector<Finding> evaluate_friction_vs_dob(const FrictionVsDobResult& fvd) {
         }
       }
     }
-    out.push_back(ch.finish("P4", "with FC off (10 deg step and blended), the DOB output exceeds the friction "
-                                  "model's"));
+    out.push_back(ch.finish("P4",
+                            "with FC off (10 deg step and blended), the DOB output exceeds the friction "
+                            "model's"));
   }
   return out;
 }
@@ -502,9 +522,12 @@ std::string pd_static_error(const ExplainContext& ctx, Direction d, double bw, d
 
 std::string frs_integral(const ExplainContext& ctx, double bw, double sse_deg) {
   std::string s = "the FRS observers (cut-off g = min(" + num(ctx.dob_ratio, 0) + " w, " + num(ctx.dob_max_rad_s, 0) +
-                  ") = " + num(dob_cutoff(ctx, bw), 0) + " rad/s) act as integral action and remove the static error: "
-                  "steady-state " + num(sse_deg, 4) + " deg";
-  if (known(count_deg(ctx))) s += " (" + num(sse_deg / count_deg(ctx), 1) + " encoder counts of " + num(count_deg(ctx), 5) + " deg)";
+                  ") = " + num(dob_cutoff(ctx, bw), 0) +
+                  " rad/s) act as integral action and remove the static error: "
+                  "steady-state " +
+                  num(sse_deg, 4) + " deg";
+  if (known(count_deg(ctx)))
+    s += " (" + num(sse_deg / count_deg(ctx), 1) + " encoder counts of " + num(count_deg(ctx), 5) + " deg)";
   return s;
 }
 
@@ -540,8 +563,8 @@ std::string explain_f2(const Finding& f, const std::vector<RunResult>& runs, Ref
          num(fc->metrics.cross_axis_peak_deg - frs->metrics.cross_axis_peak_deg, 3) + " deg (" +
          rel_change(frs->metrics.cross_axis_peak_deg, fc->metrics.cross_axis_peak_deg) + "). ";
   }
-  s += "At " + num(bw, 0) + " rad/s the FRS observers (g = " + num(dob_cutoff(ctx, bw), 0) +
-       " rad/s, time constant " + num(1000.0 / dob_cutoff(ctx, bw), 2) +
+  s += "At " + num(bw, 0) + " rad/s the FRS observers (g = " + num(dob_cutoff(ctx, bw), 0) + " rad/s, time constant " +
+       num(1000.0 / dob_cutoff(ctx, bw), 2) +
        " ms) already cancel the friction that FC would model, so FC has little left to do";
   const double cnt = count_deg(ctx);
   if (ref == Reference::blended && known(cnt)) {
@@ -571,7 +594,8 @@ std::string explain_f2(const Finding& f, const std::vector<RunResult>& runs, Ref
     if (!rms_part.empty()) {
       s += " Sweep (a, step), FC's change of FRS's RMS error per bandwidth: " + rms_part +
            "; of its cross peak: " + cross_part +
-           ". FC improves FRS's RMS error only where the observer is slow (low w, low g); FC lowers FRS's cross peak at " +
+           ". FC improves FRS's RMS error only where the observer is slow (low w, low g); FC lowers FRS's cross peak "
+           "at " +
            (helps_cross.empty() ? std::string("none") : helps_cross + " rad/s") + " of the swept bandwidths.";
     }
   }
@@ -584,11 +608,12 @@ std::string explain_f3(const Finding& f, const std::vector<RunResult>& runs, Ref
   const RunResult* fc = at(runs, Controller::pd_fc, Direction::a, ref, bw);
   if (pd == nullptr || fc == nullptr) return "runs missing";
   const double amp = fc->spec.amplitude_deg;
-  std::string s = std::string(f.reproduced ? "Reproduced" : "Not reproduced") + ": on a, PD+FC's abduction deviation is " +
-                  num(fc->metrics.cross_axis_peak_deg) + " deg = " + pct(fc->metrics.cross_axis_peak_deg, amp) +
-                  " of the " + num(amp, 1) + " deg step (PD " + num(pd->metrics.cross_axis_peak_deg) +
-                  " deg). If motor 3 stayed put and motor 2 arrived, it would be A/2 = " + num(amp / 2, 2) +
-                  " deg. " + stiffness_vs_stiction(ctx, Direction::a, amp, bw) + ": motor 3 does move.";
+  std::string s = std::string(f.reproduced ? "Reproduced" : "Not reproduced") +
+                  ": on a, PD+FC's abduction deviation is " + num(fc->metrics.cross_axis_peak_deg) +
+                  " deg = " + pct(fc->metrics.cross_axis_peak_deg, amp) + " of the " + num(amp, 1) + " deg step (PD " +
+                  num(pd->metrics.cross_axis_peak_deg) +
+                  " deg). If motor 3 stayed put and motor 2 arrived, it would be A/2 = " + num(amp / 2, 2) + " deg. " +
+                  stiffness_vs_stiction(ctx, Direction::a, amp, bw) + ": motor 3 does move.";
   if (known(ctx.nominal_inertia) && known(ctx.motor2.tau_s) && known(ctx.motor3.tau_s)) {
     const auto [dq2, dq3] = motor_steps(Direction::a, amp);
     const double w_lo = std::sqrt(breakaway(ctx.motor2, dq2) / (ctx.nominal_inertia * std::abs(dq2)));
@@ -619,8 +644,8 @@ std::string explain_f3(const Finding& f, const std::vector<RunResult>& runs, Ref
       s += " Sweep (a, step), PD+FC's peak abduction deviation: " + part + ". Largest at " + num(best_bw, 0) +
            " rad/s: " + num(best, 3) + " deg = " + pct(best, amp) + " of A (" +
            (best >= kAlmostAsLargeFraction * amp ? "reaches" : "short of") + " the " +
-           num(kAlmostAsLargeFraction * 100, 0) + " % threshold); " + stiffness_vs_stiction(ctx, Direction::a, amp, best_bw) +
-           ".";
+           num(kAlmostAsLargeFraction * 100, 0) + " % threshold); " +
+           stiffness_vs_stiction(ctx, Direction::a, amp, best_bw) + ".";
     }
   }
   return s;
@@ -636,9 +661,9 @@ std::string explain_f4(const Finding& f, const std::vector<RunResult>& runs, Ref
     const RunResult* pfc = at(runs, Controller::pd_fc, d, ref, bw);
     if (frs == nullptr || fc == nullptr || pfc == nullptr) continue;
     const bool m2 = d == Direction::e || d == Direction::f;
-    s += std::string(to_string(d)) + ": PD+FC / FRS+FC RMS = " +
-         num(pfc->metrics.rms_error_deg / fc->metrics.rms_error_deg, 2) + " (PD+FC standing error " +
-         num(pfc->metrics.steady_state_error_deg, 3) + " deg)";
+    s += std::string(to_string(d)) +
+         ": PD+FC / FRS+FC RMS = " + num(pfc->metrics.rms_error_deg / fc->metrics.rms_error_deg, 2) +
+         " (PD+FC standing error " + num(pfc->metrics.steady_state_error_deg, 3) + " deg)";
     const double a = frs->metrics.rms_error_deg;
     const double b = fc->metrics.rms_error_deg;
     if (std::abs(a - b) > kAlikeRel * std::max(a, b) && known(cnt)) {
@@ -676,10 +701,10 @@ std::string explain_f4(const Finding& f, const std::vector<RunResult>& runs, Ref
 std::string explain_f5(const Finding& f, const ExplainContext& ctx) {
   std::string s = f.reproduced ? "Reproduced" : "Not reproduced";
   if (known(ctx.motor2.c) && known(ctx.motor3.c)) {
-    s += ": motor 3 has the larger friction, c3/c2 = " + num(ctx.motor3.c / ctx.motor2.c, 2) + ", tau_s3/tau_s2 = " +
-         num(ctx.motor3.tau_s / ctx.motor2.tau_s, 2) + ", b3/b2 = " + num(ctx.motor3.b / ctx.motor2.b, 2) +
-         " (asymmetry " + num(ctx.motor2.asym, 2) + " vs " + num(ctx.motor3.asym, 2) +
-         "), so every controller tracks worse along motor 3.";
+    s += ": motor 3 has the larger friction, c3/c2 = " + num(ctx.motor3.c / ctx.motor2.c, 2) +
+         ", tau_s3/tau_s2 = " + num(ctx.motor3.tau_s / ctx.motor2.tau_s, 2) +
+         ", b3/b2 = " + num(ctx.motor3.b / ctx.motor2.b, 2) + " (asymmetry " + num(ctx.motor2.asym, 2) + " vs " +
+         num(ctx.motor3.asym, 2) + "), so every controller tracks worse along motor 3.";
   } else {
     s += ".";
   }
@@ -719,11 +744,11 @@ std::string explain_p(const Finding& f, const FrictionVsDobResult& fvd, const Ex
          num(k->hand_torque_peak_nm, 2) + " N m (RMS " + num(k->hand_torque_rms_nm, 2) + ") about flexion";
     if (known(ctx.drive_torque_nm)) s += " against the drive's 2 x " + num(ctx.drive_torque_nm, 1) + " N m";
     s += ". A flexion torque reaches each base motor halved (J^T): ~" + num(k->hand_torque_rms_nm / 2, 2) +
-         " N m RMS per motor, and the torque DOB estimates it as disturbance: DOB RMS " + num(k->motors[0].dob_rms_nm, 2) +
-         " / " + num(k->motors[1].dob_rms_nm, 2) + " N m (motors 2/3) against the friction module's " +
-         num(k->motors[0].friction_rms_nm, 3) + " / " + num(k->motors[1].friction_rms_nm, 3) +
-         " N m, which models friction only (motor speeds RMS " + num(k->motors[0].speed_rms_rad_s, 3) + " / " +
-         num(k->motors[1].speed_rms_rad_s, 3) + " rad/s";
+         " N m RMS per motor, and the torque DOB estimates it as disturbance: DOB RMS " +
+         num(k->motors[0].dob_rms_nm, 2) + " / " + num(k->motors[1].dob_rms_nm, 2) +
+         " N m (motors 2/3) against the friction module's " + num(k->motors[0].friction_rms_nm, 3) + " / " +
+         num(k->motors[1].friction_rms_nm, 3) + " N m, which models friction only (motor speeds RMS " +
+         num(k->motors[0].speed_rms_rad_s, 3) + " / " + num(k->motors[1].speed_rms_rad_s, 3) + " rad/s";
     if (known(ctx.fc_v_full)) s += ", full Coulomb compensation from " + num(ctx.fc_v_full, 2) + " rad/s";
     s += "). Similar magnitudes need the hand's torque per motor to be of the order of the friction (c2 " +
          num(ctx.motor2.c, 3) + ", c3 " + num(ctx.motor3.c, 3) +
@@ -755,12 +780,13 @@ std::string explain_p(const Finding& f, const FrictionVsDobResult& fvd, const Ex
          num(on->motors[1].friction_rms_motion_nm, 3) + " vs DOB " + num(on->motors[0].dob_rms_motion_nm, 3) + " / " +
          num(on->motors[1].dob_rms_motion_nm, 3) + " N m RMS (motors 2/3).";
     if (off != nullptr) {
-      s += " The DOB output is almost the same with FC off (RMS " + num(off->motors[0].dob_rms_nm, 3) + " / " +
-           num(off->motors[1].dob_rms_nm, 3) + " vs " + num(on->motors[0].dob_rms_nm, 3) + " / " +
-           num(on->motors[1].dob_rms_nm, 3) +
-           " N m): the observed torque DOB estimates the plant's whole friction (plus whatever the loop holds at rest), "
-           "not a residual left by FC; the thesis's reading (FC helped, so the DOB generated less) needs a DOB "
-           "that sees only that residual.";
+      s +=
+          " The DOB output is almost the same with FC off (RMS " + num(off->motors[0].dob_rms_nm, 3) + " / " +
+          num(off->motors[1].dob_rms_nm, 3) + " vs " + num(on->motors[0].dob_rms_nm, 3) + " / " +
+          num(on->motors[1].dob_rms_nm, 3) +
+          " N m): the observed torque DOB estimates the plant's whole friction (plus whatever the loop holds at rest), "
+          "not a residual left by FC; the thesis's reading (FC helped, so the DOB generated less) needs a DOB "
+          "that sees only that residual.";
     }
     return s;
   }
@@ -825,7 +851,8 @@ std::vector<SweepFindingRow> evaluate_sweep_findings(const std::vector<RunResult
         f.id = id;
         row.cells.push_back({bw, std::move(f)});
       }
-      if (std::any_of(row.cells.begin(), row.cells.end(), [](const SweepFindingCell& c) { return c.finding.evaluated; })) {
+      if (std::any_of(row.cells.begin(), row.cells.end(),
+                      [](const SweepFindingCell& c) { return c.finding.evaluated; })) {
         rows.push_back(std::move(row));
       }
     }
@@ -845,16 +872,16 @@ std::vector<std::string> sweep_analysis(const ExplainContext& ctx) {
       if (rs.size() < 2) continue;
       auto winner = [&](double RunMetrics::*m, const char* what, int digits) {
         std::vector<const RunResult*> v = rs;
-        std::sort(v.begin(), v.end(), [&](const RunResult* a, const RunResult* b) { return a->metrics.*m < b->metrics.*m; });
+        std::sort(v.begin(), v.end(),
+                  [&](const RunResult* a, const RunResult* b) { return a->metrics.*m < b->metrics.*m; });
         const double best = v[0]->metrics.*m;
         const double next = v[1]->metrics.*m;
         return std::string(what) + ": **" + std::string(to_string(v[0]->spec.controller)) + "** " + num(best, digits) +
-               " deg, ahead of " + std::string(to_string(v[1]->spec.controller)) + " " + num(next, digits) +
-               " by " + num(next - best, digits) + " deg (" + (next > 0 ? num(100.0 * (next - best) / next, 0) : "0") +
-               " %)";
+               " deg, ahead of " + std::string(to_string(v[1]->spec.controller)) + " " + num(next, digits) + " by " +
+               num(next - best, digits) + " deg (" + (next > 0 ? num(100.0 * (next - best) / next, 0) : "0") + " %)";
       };
-      std::string s = "**" + std::string(to_string(d)) + ", " + num(bw, 0) + " rad/s**: " +
-                      winner(&RunMetrics::rms_error_deg, "lowest RMS error", 3) + "; " +
+      std::string s = "**" + std::string(to_string(d)) + ", " + num(bw, 0) +
+                      " rad/s**: " + winner(&RunMetrics::rms_error_deg, "lowest RMS error", 3) + "; " +
                       winner(&RunMetrics::cross_axis_peak_deg, "lowest cross peak", 3) + ". Why: ";
       const RunResult* pd = in_sweep(ctx, Controller::pd, d, bw);
       const RunResult* frs = in_sweep(ctx, Controller::frs, d, bw);
@@ -871,8 +898,10 @@ std::vector<std::string> sweep_analysis(const ExplainContext& ctx) {
       if (frs != nullptr) s += "; " + frs_integral(ctx, bw, frs->metrics.steady_state_error_deg);
       if (frs != nullptr && frs_fc != nullptr) {
         s += "; FC changes FRS's RMS by " + rel_change(frs->metrics.rms_error_deg, frs_fc->metrics.rms_error_deg) +
-             " and its cross peak by " + rel_change(frs->metrics.cross_axis_peak_deg, frs_fc->metrics.cross_axis_peak_deg) +
-             " (the observer's integral action trades the static error against stick-slip hunting: FRS+FC steady-state " +
+             " and its cross peak by " +
+             rel_change(frs->metrics.cross_axis_peak_deg, frs_fc->metrics.cross_axis_peak_deg) +
+             " (the observer's integral action trades the static error against stick-slip hunting: FRS+FC "
+             "steady-state " +
              num(frs_fc->metrics.steady_state_error_deg, 4) + " deg)";
       }
       s += ".";
@@ -900,9 +929,10 @@ std::vector<Finding> evaluate_findings(const std::vector<RunResult>& runs, const
       }
     }
     Finding f6 = ch.finish("F6", "the same (F1-F5) holds for blended trajectories");
-    f6.explanation = f6.reproduced ? "Reproduced: F1b-F5b all hold."
-                                   : (f6.evaluated ? "Not reproduced because of the blended sub-findings that fail. " + why
-                                                   : "Not evaluated: runs missing.");
+    f6.explanation = f6.reproduced
+                         ? "Reproduced: F1b-F5b all hold."
+                         : (f6.evaluated ? "Not reproduced because of the blended sub-findings that fail. " + why
+                                         : "Not evaluated: runs missing.");
     out.push_back(std::move(f6));
   }
   for (Finding& f : evaluate_friction_vs_dob(fvd)) {
@@ -955,7 +985,8 @@ std::vector<Finding> evaluate_requirements(const std::vector<RunResult>& runs, d
       }
     }
     ch.note("worst " + num(worst, 4) + " deg, bound " + num(kSseBound_deg, 3) + " deg");
-    out.push_back(ch.finish("R1", "FRS+FC, float, all 8 directions and both references: steady-state error <= 0.05 deg"));
+    out.push_back(
+        ch.finish("R1", "FRS+FC, float, all 8 directions and both references: steady-state error <= 0.05 deg"));
   }
   {
     Checks ch;
@@ -965,11 +996,12 @@ std::vector<Finding> evaluate_requirements(const std::vector<RunResult>& runs, d
       if (k == nullptr) continue;
       const double bound = kCrossPeakBoundFraction * k->spec.amplitude_deg;
       ch.check(k->metrics.cross_axis_peak_deg <= bound, std::string(to_string(d)) + ": peak cross-axis " +
-                                                            num(k->metrics.cross_axis_peak_deg) + " <= " +
-                                                            num(bound) + " deg (5 % of the step)");
+                                                            num(k->metrics.cross_axis_peak_deg) + " <= " + num(bound) +
+                                                            " deg (5 % of the step)");
     }
-    out.push_back(ch.finish("R2", "FRS+FC, float, pure flexion/extension/abduction/adduction steps: peak cross-axis "
-                                  "deviation <= 5 % of the step"));
+    out.push_back(ch.finish("R2",
+                            "FRS+FC, float, pure flexion/extension/abduction/adduction steps: peak cross-axis "
+                            "deviation <= 5 % of the step"));
   }
   {
     Checks ch;
@@ -991,8 +1023,9 @@ std::vector<Finding> evaluate_requirements(const std::vector<RunResult>& runs, d
       }
     }
     ch.note("frs_fc lower RMS in " + std::to_string(wins) + " of " + std::to_string(total) + " runs");
-    out.push_back(ch.finish("R3", "at the default bandwidth, FRS+FC has a lower RMS tracking error than PD+FC on "
-                                  "every direction and both references"));
+    out.push_back(ch.finish("R3",
+                            "at the default bandwidth, FRS+FC has a lower RMS tracking error than PD+FC on "
+                            "every direction and both references"));
   }
   {
     Checks ch;
@@ -1017,8 +1050,8 @@ std::vector<Finding> evaluate_requirements(const std::vector<RunResult>& runs, d
         if (!ok) {
           ++failures;
           if (failures <= 12) {
-            ch.check(false, run_name(fx.spec) + " " + t.name + ": fixed " + num(b, 4) + " vs float " + num(a, 4) +
-                                " " + t.unit + " (tolerance " + num(tol, 4) + ")");
+            ch.check(false, run_name(fx.spec) + " " + t.name + ": fixed " + num(b, 4) + " vs float " + num(a, 4) + " " +
+                                t.unit + " (tolerance " + num(tol, 4) + ")");
           }
         }
       }
@@ -1027,8 +1060,9 @@ std::vector<Finding> evaluate_requirements(const std::vector<RunResult>& runs, d
     if (failures > 12) ch.check(false, std::to_string(failures - 12) + " more metric(s) outside tolerance");
     ch.note(std::to_string(compared) + " fixed/float pairs compared, " + std::to_string(failures) +
             " metric(s) outside max(5 %, 0.02 deg | 0.001 s | 0.4 %)");
-    out.push_back(ch.finish("R4", "the Q-format build gives metrics within 5 % (or 0.02 deg, whichever is larger) of "
-                                  "the float build on every run"));
+    out.push_back(ch.finish("R4",
+                            "the Q-format build gives metrics within 5 % (or 0.02 deg, whichever is larger) of "
+                            "the float build on every run"));
   }
   return out;
 }

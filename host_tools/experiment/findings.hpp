@@ -19,11 +19,11 @@
 namespace phalanx::experiment {
 
 struct Finding {
-  std::string id;         // "F1".."F6", "P1".."P4" (§5.2), "R1".."R4" (issue requirements)
-  std::string statement;  // what the thesis (or the issue) says
-  bool evaluated = false; // false if runs it needs are missing (then reproduced is false too)
+  std::string id;          // "F1".."F6", "P1".."P4" (§5.2), "R1".."R4" (issue requirements)
+  std::string statement;   // what the thesis (or the issue) says
+  bool evaluated = false;  // false if runs it needs are missing (then reproduced is false too)
   bool reproduced = false;
-  std::string evidence;   // every sub-check with its numbers and threshold
+  std::string evidence;     // every sub-check with its numbers and threshold
   std::string explanation;  // why (generated from the numbers: plant, tuning, sweep), never canned
 };
 
@@ -50,8 +50,8 @@ inline constexpr double kZeroTorque_nm = 1e-9;
 /// R4: Q-format metrics within max(5 %, absolute tolerance) of float.
 inline constexpr double kFixedRel = 0.05;
 inline constexpr double kFixedAbs_deg = 0.02;
-inline constexpr double kFixedAbsRise_s = 0.001;     // one 1 kHz control period
-inline constexpr double kFixedAbsOvershoot_pp = 0.4; // 0.02 deg of a 5 deg step
+inline constexpr double kFixedAbsRise_s = 0.001;      // one 1 kHz control period
+inline constexpr double kFixedAbsOvershoot_pp = 0.4;  // 0.02 deg of a 5 deg step
 /// R1 / R2: the issue's closed-loop bounds for FRS+FC.
 inline constexpr double kSseBound_deg = 0.05;
 inline constexpr double kCrossPeakBoundFraction = 0.05;
@@ -101,8 +101,8 @@ struct MotorMagnitudes {
   double friction_rms_nm = 0;   // RMS of tau_friction over t >= move_start_s
   double dob_peak_nm = 0;       // the same for tau_dob
   double dob_rms_nm = 0;
-  double speed_peak_rad_s = 0;  // max |qdot| of the motor over the window (from the trace's q)
-  double speed_rms_rad_s = 0;   // RMS of qdot over the window
+  double speed_peak_rad_s = 0;        // max |qdot| of the motor over the window (from the trace's q)
+  double speed_rms_rad_s = 0;         // RMS of qdot over the window
   double friction_rms_motion_nm = 0;  // RMS of tau_friction while the reference moves:
   double dob_rms_motion_nm = 0;       //   move_start_s <= t < move_start_s + blended_duration_s
 };
@@ -111,9 +111,9 @@ struct FrictionVsDobCase {
   FvdCase which = FvdCase::step10;
   RunSpec spec;
   std::array<MotorMagnitudes, 2> motors{};  // motors 2 and 3 (the base joint)
-  double motion_peak_deg = 0;      // max |u.(theta - start)| over the window: how far the finger moved
-  double hand_torque_peak_nm = 0;  // external_torque case: max |tau_ext| (hand_torque_nm), else 0
-  double hand_torque_rms_nm = 0;   // external_torque case: RMS of tau_ext, else 0
+  double motion_peak_deg = 0;               // max |u.(theta - start)| over the window: how far the finger moved
+  double hand_torque_peak_nm = 0;           // external_torque case: max |tau_ext| (hand_torque_nm), else 0
+  double hand_torque_rms_nm = 0;            // external_torque case: RMS of tau_ext, else 0
 };
 
 struct FrictionVsDobResult {
@@ -138,15 +138,15 @@ struct ExplainContext {
     double asym = kNaN;
   };
   MotorFriction motor2, motor3;
-  double counts_per_rev = kNaN;      // encoder counts per output revolution
-  double drive_torque_nm = kNaN;     // Kt x pwm_max, per motor
-  double nominal_inertia = kNaN;     // In of the base motors (kg m^2): PD kp = In w^2
-  double dob_ratio = kNaN;           // FRS observer cut-off g = min(dob_ratio w, dob_max)
+  double counts_per_rev = kNaN;   // encoder counts per output revolution
+  double drive_torque_nm = kNaN;  // Kt x pwm_max, per motor
+  double nominal_inertia = kNaN;  // In of the base motors (kg m^2): PD kp = In w^2
+  double dob_ratio = kNaN;        // FRS observer cut-off g = min(dob_ratio w, dob_max)
   double dob_max_rad_s = kNaN;
-  double fc_v_dead = kNaN;           // FC dead band (rad/s), motor 2
-  double fc_v_full = kNaN;           // FC full Coulomb speed (rad/s)
-  double fc_error_window = kNaN;     // FC gate (rad)
-  std::vector<RunResult> sweep;      // bandwidth sweep runs (step, float)
+  double fc_v_dead = kNaN;        // FC dead band (rad/s), motor 2
+  double fc_v_full = kNaN;        // FC full Coulomb speed (rad/s)
+  double fc_error_window = kNaN;  // FC gate (rad)
+  std::vector<RunResult> sweep;   // bandwidth sweep runs (step, float)
 };
 
 /// From the plant's parameter JSON (sim::params_to_json layout: group/key/{"value"})
@@ -180,9 +180,8 @@ struct SweepFindingRow {
 /// F1..F5 on the step reference, F6 (= F1..F5 on the blended reference), all on
 /// the float runs at `bandwidth_rad_s`; then P1..P4 from `fvd`.
 /// With `ctx`, every finding also gets its explanation.
-[[nodiscard]] std::vector<Finding> evaluate_findings(const std::vector<RunResult>& runs,
-                                                     const FrictionVsDobResult& fvd, double bandwidth_rad_s,
-                                                     const ExplainContext& ctx = {});
+[[nodiscard]] std::vector<Finding> evaluate_findings(const std::vector<RunResult>& runs, const FrictionVsDobResult& fvd,
+                                                     double bandwidth_rad_s, const ExplainContext& ctx = {});
 
 /// F1..F5 for one reference (F6 is built from these on the blended one).
 [[nodiscard]] std::vector<Finding> evaluate_tracking_findings(const std::vector<RunResult>& runs, Reference ref,

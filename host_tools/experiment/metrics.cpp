@@ -30,8 +30,10 @@ double first_crossing(const RunTrace& tr, const std::vector<double>& p, std::siz
 std::string check_trace(const RunTrace& tr) {
   const std::size_t n = tr.t.size();
   if (n == 0) return "trace is empty";
-  if (tr.theta_ref.size() != n) return "theta_ref has " + std::to_string(tr.theta_ref.size()) + " samples, t has " + std::to_string(n);
-  if (tr.theta.size() != n) return "theta has " + std::to_string(tr.theta.size()) + " samples, t has " + std::to_string(n);
+  if (tr.theta_ref.size() != n)
+    return "theta_ref has " + std::to_string(tr.theta_ref.size()) + " samples, t has " + std::to_string(n);
+  if (tr.theta.size() != n)
+    return "theta has " + std::to_string(tr.theta.size()) + " samples, t has " + std::to_string(n);
   if (!tr.q.empty() && tr.q.size() != n) return "q has a different length from t";
   if (!tr.tau_cmd.empty() && tr.tau_cmd.size() != n) return "tau_cmd has a different length from t";
   if (!tr.tau_friction.empty() && tr.tau_friction.size() != n) return "tau_friction has a different length from t";

@@ -15,7 +15,9 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+nlohmann::ordered_json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
 
 std::string num(double v, int digits) {
   if (std::isnan(v)) return "–";
@@ -26,14 +28,22 @@ std::string num(double v, int digits) {
 
 std::string direction_title(Direction d) {
   switch (d) {
-    case Direction::a: return "a: flexion";
-    case Direction::b: return "b: extension";
-    case Direction::c: return "c: abduction";
-    case Direction::d: return "d: adduction";
-    case Direction::e: return "e: motor 2 forwards (q3 fixed)";
-    case Direction::f: return "f: motor 2 backwards (q3 fixed)";
-    case Direction::g: return "g: motor 3 forwards (q2 fixed)";
-    case Direction::h: return "h: motor 3 backwards (q2 fixed)";
+    case Direction::a:
+      return "a: flexion";
+    case Direction::b:
+      return "b: extension";
+    case Direction::c:
+      return "c: abduction";
+    case Direction::d:
+      return "d: adduction";
+    case Direction::e:
+      return "e: motor 2 forwards (q3 fixed)";
+    case Direction::f:
+      return "f: motor 2 backwards (q3 fixed)";
+    case Direction::g:
+      return "g: motor 3 forwards (q2 fixed)";
+    case Direction::h:
+      return "h: motor 3 backwards (q2 fixed)";
   }
   return "?";
 }
@@ -49,9 +59,12 @@ void write_file(const fs::path& p, const std::string& text) {
 std::string escape_md(std::string s) {
   std::string out;
   for (const char ch : s) {
-    if (ch == '|') out += "\\|";
-    else if (ch == '\n') out += ' ';
-    else out += ch;
+    if (ch == '|')
+      out += "\\|";
+    else if (ch == '\n')
+      out += ' ';
+    else
+      out += ch;
   }
   return out;
 }
@@ -220,8 +233,8 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
   std::ostringstream md;
   md << "# Controller experiment (SPEC §5) on the simulated thumb\n\n"
      << "Plant: " << r.plant_source << " (all parameters in `results.json`, key `plant`). "
-     << "Default bandwidth " << num(r.bandwidth_rad_s, 0) << " rad/s for PD and FRS alike. "
-     << r.runs.size() << " runs, " << r.sweep.size() << " sweep runs, " << r.friction_vs_dob.cases.size()
+     << "Default bandwidth " << num(r.bandwidth_rad_s, 0) << " rad/s for PD and FRS alike. " << r.runs.size()
+     << " runs, " << r.sweep.size() << " sweep runs, " << r.friction_vs_dob.cases.size()
      << " friction-vs-DOB cases.\n\n";
   if (!r.failures.empty()) {
     md << "## Failed runs\n\n";
@@ -236,7 +249,8 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
   }
   md << "\n### Why (explanations, computed from the numbers)\n\n";
   for (const auto& f : r.findings) {
-    if (!f.explanation.empty()) md << "- **" << f.id << " (" << verdict(f) << ")**: " << escape_md(f.explanation) << '\n';
+    if (!f.explanation.empty())
+      md << "- **" << f.id << " (" << verdict(f) << ")**: " << escape_md(f.explanation) << '\n';
   }
   if (!r.sweep_findings.empty()) {
     std::vector<double> bws;
@@ -328,8 +342,8 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
         if (best_rms == nullptr) continue;
         md << "| " << to_string(d) << " | " << num(bw, 0) << " | " << to_string(best_rms->spec.controller) << " ("
            << num(best_rms->metrics.rms_error_deg, 3) << ") | " << to_string(best_cross->spec.controller) << " ("
-           << num(best_cross->metrics.cross_axis_peak_deg, 3) << ") | " << to_string(best_sse->spec.controller)
-           << " (" << num(best_sse->metrics.steady_state_error_deg, 4) << ") |\n";
+           << num(best_cross->metrics.cross_axis_peak_deg, 3) << ") | " << to_string(best_sse->spec.controller) << " ("
+           << num(best_sse->metrics.steady_state_error_deg, 4) << ") |\n";
       }
     }
     md << '\n';
@@ -344,12 +358,11 @@ std::string report_markdown(const ExperimentResult& r, bool with_plots) {
       for (const auto& m : c.motors) {
         const double ratio = m.friction_rms_nm > 0 ? m.dob_rms_nm / m.friction_rms_nm : std::nan("");
         md << "| " << to_string(c.which) << " | " << to_string(c.spec.controller) << " | "
-           << (c.spec.scenario == Scenario::external_torque ? std::string("hand ") +
-                                                                  num(c.spec.hand_amplitude_deg, 1) + " deg, " +
-                                                                  num(c.spec.hand_frequency_hz, 2) + " Hz, k " +
-                                                                  num(c.spec.hand_stiffness_nm_per_rad, 0) + " N m/rad"
-                                                            : std::string(to_string(c.spec.reference)) + " " +
-                                                                  num(c.spec.amplitude_deg, 0) + " deg")
+           << (c.spec.scenario == Scenario::external_torque
+                   ? std::string("hand ") + num(c.spec.hand_amplitude_deg, 1) + " deg, " +
+                         num(c.spec.hand_frequency_hz, 2) + " Hz, k " + num(c.spec.hand_stiffness_nm_per_rad, 0) +
+                         " N m/rad"
+                   : std::string(to_string(c.spec.reference)) + " " + num(c.spec.amplitude_deg, 0) + " deg")
            << (c.spec.torque_dob_feedback ? " (DOB fed back)" : "") << " | " << m.motor << " | "
            << num(m.friction_peak_nm, 3) << " | " << num(m.friction_rms_nm, 3) << " | " << num(m.dob_peak_nm, 3)
            << " | " << num(m.dob_rms_nm, 3) << " | " << num(ratio, 2) << " |\n";
@@ -391,7 +404,8 @@ void write_tracking_plot_data(const fs::path& dir, const RunSpec& spec, const Ru
   const fs::path pd = plot_dir(dir);
   fs::create_directories(pd);
   std::ostringstream out;
-  out << "# " << run_name(spec) << "\n# t_s ref_along_deg along_deg cross_deg abd_deg flex_deg ref_abd_deg ref_flex_deg\n";
+  out << "# " << run_name(spec)
+      << "\n# t_s ref_along_deg along_deg cross_deg abd_deg flex_deg ref_abd_deg ref_flex_deg\n";
   const Eigen::Vector2d u = direction_unit(spec.direction);
   const Eigen::Vector2d c = cross_unit(spec.direction);
   const std::size_t stride = std::max<std::size_t>(1, tr.t.size() / 2000);
@@ -429,7 +443,9 @@ std::string write_plots(const fs::path& dir, const ExperimentResult& r, bool run
   gp << "# Fig 5.19-style plots of the controller experiment. Run from this folder: gnuplot plots.gp\n"
      << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) { set terminal pngcairo size 1800,900 font ',9' } "
         "else { set terminal png size 1800,900 }\n"
-     << "set termoption noenhanced\nset grid\nset key bottom right\n";
+     << "set termoption noenhanced\nset grid\n"
+        "# legend outside the plot area: inside, it hid curves that end in the corner it sat in\n"
+        "set key outside right top vertical samplen 2\n";
   const auto directions = directions_of(r.runs);
   const auto controllers = controllers_of(r.runs);
   const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
@@ -484,6 +500,7 @@ std::string write_plots(const fs::path& dir, const ExperimentResult& r, bool run
        << 260 * r.friction_vs_dob.cases.size() << " font ',9' } else { set terminal png size 1200,"
        << 260 * r.friction_vs_dob.cases.size() << " }\n"
        << "set termoption noenhanced\n"
+       << "set key below horizontal samplen 2\n"
        << "set output 'friction_vs_dob.png'\n"
        << "set multiplot layout " << r.friction_vs_dob.cases.size()
        << ",2 title 'friction module vs torque-level DOB (SPEC 5.2)'\nset xlabel 't (s)'\nset ylabel 'N m'\n";

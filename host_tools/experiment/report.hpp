@@ -15,9 +15,9 @@
 namespace phalanx::experiment {
 
 struct ExperimentResult {
-  nlohmann::json plant = nlohmann::json::object();  // the plant parameters used
-  std::string plant_source = "built-in defaults";   // the plant file, or "built-in defaults"
-  double bandwidth_rad_s = kDefaultBandwidth_rad_s;                       // the default bandwidth of `runs`
+  nlohmann::json plant = nlohmann::json::object();   // the plant parameters used
+  std::string plant_source = "built-in defaults";    // the plant file, or "built-in defaults"
+  double bandwidth_rad_s = kDefaultBandwidth_rad_s;  // the default bandwidth of `runs`
   std::vector<RunResult> runs;                       // controllers x directions x references x scalars
   std::vector<RunResult> sweep;                      // bandwidth sweep (a and c, step, float)
   FrictionVsDobResult friction_vs_dob;               // §5.2

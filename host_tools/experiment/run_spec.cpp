@@ -24,16 +24,16 @@ std::string_view name_of(const std::array<std::pair<E, std::string_view>, N>& ta
   return "?";
 }
 
-constexpr std::array<std::pair<Controller, std::string_view>, 4> kControllerNames{{
-    {Controller::pd, "pd"}, {Controller::pd_fc, "pd_fc"}, {Controller::frs, "frs"}, {Controller::frs_fc, "frs_fc"}}};
+constexpr std::array<std::pair<Controller, std::string_view>, 4> kControllerNames{
+    {{Controller::pd, "pd"}, {Controller::pd_fc, "pd_fc"}, {Controller::frs, "frs"}, {Controller::frs_fc, "frs_fc"}}};
 constexpr std::array<std::pair<Direction, std::string_view>, 8> kDirectionNames{{{Direction::a, "a"},
-                                                                                  {Direction::b, "b"},
-                                                                                  {Direction::c, "c"},
-                                                                                  {Direction::d, "d"},
-                                                                                  {Direction::e, "e"},
-                                                                                  {Direction::f, "f"},
-                                                                                  {Direction::g, "g"},
-                                                                                  {Direction::h, "h"}}};
+                                                                                 {Direction::b, "b"},
+                                                                                 {Direction::c, "c"},
+                                                                                 {Direction::d, "d"},
+                                                                                 {Direction::e, "e"},
+                                                                                 {Direction::f, "f"},
+                                                                                 {Direction::g, "g"},
+                                                                                 {Direction::h, "h"}}};
 constexpr std::array<std::pair<Reference, std::string_view>, 2> kReferenceNames{
     {{Reference::step, "step"}, {Reference::blended, "blended"}}};
 constexpr std::array<std::pair<Scalar, std::string_view>, 2> kScalarNames{
@@ -83,14 +83,22 @@ bool is_frs(Controller c) { return c == Controller::frs || c == Controller::frs_
 Eigen::Vector2d direction_unit(Direction d) {
   const double r = 1.0 / std::sqrt(2.0);
   switch (d) {
-    case Direction::a: return {0.0, 1.0};
-    case Direction::b: return {0.0, -1.0};
-    case Direction::c: return {1.0, 0.0};
-    case Direction::d: return {-1.0, 0.0};
-    case Direction::e: return {r, r};
-    case Direction::f: return {-r, -r};
-    case Direction::g: return {-r, r};
-    case Direction::h: return {r, -r};
+    case Direction::a:
+      return {0.0, 1.0};
+    case Direction::b:
+      return {0.0, -1.0};
+    case Direction::c:
+      return {1.0, 0.0};
+    case Direction::d:
+      return {-1.0, 0.0};
+    case Direction::e:
+      return {r, r};
+    case Direction::f:
+      return {-r, -r};
+    case Direction::g:
+      return {-r, r};
+    case Direction::h:
+      return {r, -r};
   }
   return {0.0, 0.0};
 }

@@ -80,17 +80,17 @@ struct RunSpec {
   Reference reference = Reference::step;
   Scalar scalar = Scalar::float32;
   double bandwidth_rad_s = kDefaultBandwidth_rad_s;  // nominal closed-loop bandwidth of PD and FRS alike
-  double amplitude_deg = 5;         // commanded displacement along direction_unit
-  double duration_s = 5;            // length of the run
-  double move_start_s = 0.5;        // step time, or start of the blended motion
-  double blended_duration_s = 1.0;  // blended: time from start to rest at the target
+  double amplitude_deg = 5;                          // commanded displacement along direction_unit
+  double duration_s = 5;                             // length of the run
+  double move_start_s = 0.5;                         // step time, or start of the blended motion
+  double blended_duration_s = 1.0;                   // blended: time from start to rest at the target
   Scenario scenario = Scenario::tracking;
   // external_torque scenario, the hand (see hand_torque_nm):
-  double hand_stiffness_nm_per_rad = 0;   // k_hand (N m/rad), grip stiffness hand -> finger
-  double hand_damping_nms_per_rad = 0;    // d_hand (N m s/rad), grip damping on the finger's velocity
-  double hand_amplitude_deg = 0;          // amplitude of the hand's motion (deg)
-  double hand_frequency_hz = 0.5;         // frequency of the hand's motion (Hz)
-  bool torque_dob_feedback = false; // feed the torque-level DOB back (§5.2); off: observe only
+  double hand_stiffness_nm_per_rad = 0;  // k_hand (N m/rad), grip stiffness hand -> finger
+  double hand_damping_nms_per_rad = 0;   // d_hand (N m s/rad), grip damping on the finger's velocity
+  double hand_amplitude_deg = 0;         // amplitude of the hand's motion (deg)
+  double hand_frequency_hz = 0.5;        // frequency of the hand's motion (Hz)
+  bool torque_dob_feedback = false;      // feed the torque-level DOB back (§5.2); off: observe only
 
   friend bool operator==(const RunSpec&, const RunSpec&) = default;
 };

@@ -25,10 +25,22 @@ ex::RunTrace fake_runner(const ex::RunSpec& s) {
   double tau = 0.05;
   double leak = 0.02;
   switch (s.controller) {
-    case ex::Controller::pd: tau = 0.12; leak = 0.1; break;
-    case ex::Controller::pd_fc: tau = 0.08; leak = 0.3; break;
-    case ex::Controller::frs: tau = 0.04; leak = 0.05; break;
-    case ex::Controller::frs_fc: tau = 0.03; leak = 0.03; break;
+    case ex::Controller::pd:
+      tau = 0.12;
+      leak = 0.1;
+      break;
+    case ex::Controller::pd_fc:
+      tau = 0.08;
+      leak = 0.3;
+      break;
+    case ex::Controller::frs:
+      tau = 0.04;
+      leak = 0.05;
+      break;
+    case ex::Controller::frs_fc:
+      tau = 0.03;
+      leak = 0.03;
+      break;
   }
   tau *= 60.0 / s.bandwidth_rad_s;
   if (s.scalar == ex::Scalar::fixed) tau *= 1.01;
@@ -43,8 +55,7 @@ ex::RunTrace fake_runner(const ex::RunSpec& s) {
     const double t = static_cast<double>(k) * tr.dt;
     Eigen::Vector2d r = Eigen::Vector2d::Zero();
     if (s.scenario == ex::Scenario::tracking && t >= s.move_start_s) {
-      r = s.reference == ex::Reference::step ? disp
-                                             : disp * std::min(1.0, (t - s.move_start_s) / s.blended_duration_s);
+      r = s.reference == ex::Reference::step ? disp : disp * std::min(1.0, (t - s.move_start_s) / s.blended_duration_s);
     }
     y += (r - y) * (tr.dt / tau);
     const double bump = leak * (r - y).norm();
@@ -123,9 +134,9 @@ TEST(Experiment, RunsEveryDistinctSpecOnceAndWritesTheReport) {
   ASSERT_EQ(j["runs"].size(), 128U);
   EXPECT_EQ(j["sweep"].size(), 32U);
   const auto& r0 = j["runs"][0];
-  for (const char* key : {"controller", "direction", "reference", "scalar", "bandwidth_rad_s", "rise_time_s",
-                          "overshoot_pct", "steady_state_error_deg", "rms_error_deg", "cross_axis_peak_deg",
-                          "cross_axis_rms_deg", "saturated"}) {
+  for (const char* key :
+       {"controller", "direction", "reference", "scalar", "bandwidth_rad_s", "rise_time_s", "overshoot_pct",
+        "steady_state_error_deg", "rms_error_deg", "cross_axis_peak_deg", "cross_axis_rms_deg", "saturated"}) {
     EXPECT_TRUE(r0.contains(key)) << key;
   }
   EXPECT_TRUE(r0["saturated"].is_boolean());

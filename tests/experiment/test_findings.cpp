@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <nlohmann/json.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "host_tools/experiment/findings.hpp"
@@ -163,9 +163,9 @@ TEST(Findings, EachBrokenClaimIsNotReproduced) {
 
 TEST(Findings, MissingRunsAreNotEvaluated) {
   auto runs = runs_like_thesis();
-  runs.erase(std::remove_if(runs.begin(), runs.end(),
-                            [](const ex::RunResult& r) { return r.spec.direction == Direction::e; }),
-             runs.end());
+  runs.erase(
+      std::remove_if(runs.begin(), runs.end(), [](const ex::RunResult& r) { return r.spec.direction == Direction::e; }),
+      runs.end());
   const auto fs = ex::evaluate_findings(runs, {}, ex::kDefaultBandwidth_rad_s);
   EXPECT_TRUE(by_id(fs, "F1").evaluated);
   EXPECT_FALSE(by_id(fs, "F4").evaluated);

@@ -73,7 +73,8 @@ TEST(Metrics, UnderdampedSecondOrderOvershoot) {
   auto p = [&](double t) {
     if (t < 0.5) return 0.0;
     const double s = t - 0.5;
-    return a * (1.0 - std::exp(-zeta * wn * s) * (std::cos(wd * s) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * s)));
+    return a *
+           (1.0 - std::exp(-zeta * wn * s) * (std::cos(wd * s) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * s)));
   };
   auto r = [&](double t) { return t < 0.5 ? 0.0 : a; };
   const auto tr = make_trace(ex::Direction::b, 5.0, 1e-4, p, zero, r);

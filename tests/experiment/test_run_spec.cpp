@@ -49,8 +49,8 @@ TEST(RunSpec, Fig518Geometry) {
   EXPECT_LT(ex::direction_unit(ex::Direction::b).y(), -0.99);  // extension
   EXPECT_GT(ex::direction_unit(ex::Direction::c).x(), 0.99);   // abduction
   EXPECT_LT(ex::direction_unit(ex::Direction::d).x(), -0.99);  // adduction
-  EXPECT_NEAR(q(ex::Direction::e)(1), 0.0, 1e-15);  // q3 fixed
-  EXPECT_GT(q(ex::Direction::e)(0), 0.0);           // motor 2 forwards
+  EXPECT_NEAR(q(ex::Direction::e)(1), 0.0, 1e-15);             // q3 fixed
+  EXPECT_GT(q(ex::Direction::e)(0), 0.0);                      // motor 2 forwards
   EXPECT_NEAR(q(ex::Direction::f)(1), 0.0, 1e-15);
   EXPECT_LT(q(ex::Direction::f)(0), 0.0);
   EXPECT_NEAR(q(ex::Direction::g)(0), 0.0, 1e-15);  // q2 fixed
