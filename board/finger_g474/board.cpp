@@ -73,8 +73,8 @@ FingerBoard& init_board(const BoardConfig& c) {
   rcc_r.AHB2ENR = rcc_r.AHB2ENR | 0x3Fu /* GPIOA..F */ | rcc::AHB2ENR_ADC12EN;
   rcc_r.APB1ENR1 = rcc_r.APB1ENR1 | rcc::APB1ENR1_TIM2EN | rcc::APB1ENR1_TIM3EN | rcc::APB1ENR1_TIM4EN |
                    rcc::APB1ENR1_TIM6EN | rcc::APB1ENR1_FDCANEN;
-  rcc_r.APB2ENR = rcc_r.APB2ENR | rcc::APB2ENR_SYSCFGEN | rcc::APB2ENR_TIM1EN | rcc::APB2ENR_TIM8EN |
-                  rcc::APB2ENR_TIM20EN;
+  rcc_r.APB2ENR =
+      rcc_r.APB2ENR | rcc::APB2ENR_SYSCFGEN | rcc::APB2ENR_TIM1EN | rcc::APB2ENR_TIM8EN | rcc::APB2ENR_TIM20EN;
   (void)rcc_r.APB2ENR;
 
   // Debug: freeze the IWDG and the loop timer while the core is halted.

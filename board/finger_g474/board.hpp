@@ -34,7 +34,7 @@ struct BoardConfig {
   drivers::pwm::PwmConfig pwm{};
   drivers::encoder::EncoderConfig encoder{};
   drivers::fdcan::FdcanConfig can{};
-  std::uint32_t watchdog_ms = 50;  // > the longest flash page erase in the background
+  std::uint32_t watchdog_ms = 50;      // > the longest flash page erase in the background
   std::size_t param_first_page = 252;  // physical page (dual bank): 0x0807'E000
   std::size_t param_pages = 4;
 };
@@ -42,16 +42,16 @@ struct BoardConfig {
 struct LoopStats {
   volatile std::uint32_t samples = 0;
   volatile std::uint32_t control_steps = 0;
-  volatile std::uint32_t overruns = 0;       // sample arrived while control still pending/running
+  volatile std::uint32_t overruns = 0;             // sample arrived while control still pending/running
   volatile std::uint32_t last_control_cycles = 0;  // DWT cycles of the last control step
 };
 
 struct FingerBoard {
-  std::array<drivers::pwm::AdvancedTimerPwm*, 3> pwm{};       // TIM1, TIM8, TIM20
-  std::array<drivers::encoder::TimerEncoder*, 3> encoder{};   // TIM2, TIM3, TIM4
-  drivers::adc::InjectedAdc* adc = nullptr;                   // ADC1: 3 torque + temperature
-  drivers::fdcan::Fdcan* can = nullptr;                       // FDCAN1
-  drivers::g4flash::Stm32g4Flash<>* param_flash = nullptr;    // bank 2 window, FlashDevice
+  std::array<drivers::pwm::AdvancedTimerPwm*, 3> pwm{};      // TIM1, TIM8, TIM20
+  std::array<drivers::encoder::TimerEncoder*, 3> encoder{};  // TIM2, TIM3, TIM4
+  drivers::adc::InjectedAdc* adc = nullptr;                  // ADC1: 3 torque + temperature
+  drivers::fdcan::Fdcan* can = nullptr;                      // FDCAN1
+  drivers::g4flash::Stm32g4Flash<>* param_flash = nullptr;   // bank 2 window, FlashDevice
   drivers::watchdog::Iwdg<>* watchdog = nullptr;
   ClockStatus clock = ClockStatus::failed;
   bool reset_by_watchdog = false;

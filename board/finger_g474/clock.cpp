@@ -47,8 +47,7 @@ ClockStatus init_clocks(const ClockConfig& c) {
   std::uint32_t m = c.pll_m;
   rcc_r.CR = rcc_r.CR | (c.hse_bypass ? rcc::CR_HSEBYP : 0u);
   rcc_r.CR = rcc_r.CR | rcc::CR_HSEON;
-  if (!wait_set(rcc_r.CR, rcc::CR_HSERDY, c.hse_timeout_loops) ||
-      !pll_valid(c.hse_hz, c.pll_m, c.pll_n, c.pll_r)) {
+  if (!wait_set(rcc_r.CR, rcc::CR_HSERDY, c.hse_timeout_loops) || !pll_valid(c.hse_hz, c.pll_m, c.pll_n, c.pll_r)) {
     rcc_r.CR = rcc_r.CR & ~rcc::CR_HSEON;
     status = ClockStatus::hsi_pll_fallback;
     src = rcc::PLLCFGR_SRC_HSI16;

@@ -45,8 +45,11 @@ struct ClockConfig {
 }
 /// Flash wait states in range 1 boost mode (RM0440 table 9).
 [[nodiscard]] constexpr std::uint32_t flash_latency_boost(std::uint32_t hclk_hz) {
-  return hclk_hz <= 34'000'000 ? 0 : hclk_hz <= 68'000'000 ? 1 : hclk_hz <= 102'000'000 ? 2
-       : hclk_hz <= 136'000'000 ? 3 : 4;
+  return hclk_hz <= 34'000'000    ? 0
+         : hclk_hz <= 68'000'000  ? 1
+         : hclk_hz <= 102'000'000 ? 2
+         : hclk_hz <= 136'000'000 ? 3
+                                  : 4;
 }
 
 inline constexpr ClockConfig kDefaultClock{};

@@ -46,17 +46,17 @@
 namespace phalanx::board::g474 {
 
 struct MotorIoConfig {
-  float counts_per_rev = 4096.0F;  // encoder counts per motor revolution (x4 quadrature of a 1024-line encoder)
-  float gear_ratio = 64.0F;        // motor revolutions per output revolution
-  float sign = 1.0F;               // +1 / -1: counting direction vs the output's positive direction
-  float zero_rad = 0.0F;           // output angle at power-up (count 0)
-  float pole_pairs = 7.0F;         // BLDC pole pairs (electrical revolutions per motor revolution)
+  float counts_per_rev = 4096.0F;      // encoder counts per motor revolution (x4 quadrature of a 1024-line encoder)
+  float gear_ratio = 64.0F;            // motor revolutions per output revolution
+  float sign = 1.0F;                   // +1 / -1: counting direction vs the output's positive direction
+  float zero_rad = 0.0F;               // output angle at power-up (count 0)
+  float pole_pairs = 7.0F;             // BLDC pole pairs (electrical revolutions per motor revolution)
   float electrical_offset_rad = 0.0F;  // electrical angle at count 0 (rotor alignment)
 };
 
 struct TorqueSensorConfig {
-  float offset_counts = 2048.0F;           // raw reading at zero torque (12-bit, mid-scale)
-  float nm_per_count = 5.0F / 2048.0F;     // +-5 N m full scale
+  float offset_counts = 2048.0F;        // raw reading at zero torque (12-bit, mid-scale)
+  float nm_per_count = 5.0F / 2048.0F;  // +-5 N m full scale
   float sign = 1.0F;
 };
 

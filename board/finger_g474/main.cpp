@@ -69,7 +69,7 @@ class FingerFirmware {
     b.can->poll();
     drivers::CanFrame rx{};
     while (b.can->receive(rx)) ++rx_frames_;  // CANopen: decode -> app_.submit() / parameters()
-    __asm__ volatile("wfi");  // sleep until the next interrupt (real silicon; see qemu_common for QEMU)
+    __asm__ volatile("wfi");                  // sleep until the next interrupt (real silicon; see qemu_common for QEMU)
   }
 
  private:

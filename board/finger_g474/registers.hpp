@@ -10,35 +10,35 @@ namespace phalanx::board::g474 {
 
 // ---------------------------------------------------------------- RCC
 struct RccRegisters {
-  volatile std::uint32_t CR;        // 0x00
-  volatile std::uint32_t ICSCR;     // 0x04
-  volatile std::uint32_t CFGR;      // 0x08
-  volatile std::uint32_t PLLCFGR;   // 0x0C
-  std::uint32_t reserved0[2];       // 0x10, 0x14
-  volatile std::uint32_t CIER;      // 0x18
-  volatile std::uint32_t CIFR;      // 0x1C
-  volatile std::uint32_t CICR;      // 0x20
-  std::uint32_t reserved1;          // 0x24
-  volatile std::uint32_t AHB1RSTR;  // 0x28
-  volatile std::uint32_t AHB2RSTR;  // 0x2C
-  volatile std::uint32_t AHB3RSTR;  // 0x30
-  std::uint32_t reserved2;          // 0x34
-  volatile std::uint32_t APB1RSTR1; // 0x38
-  volatile std::uint32_t APB1RSTR2; // 0x3C
-  volatile std::uint32_t APB2RSTR;  // 0x40
-  std::uint32_t reserved3;          // 0x44
-  volatile std::uint32_t AHB1ENR;   // 0x48
-  volatile std::uint32_t AHB2ENR;   // 0x4C
-  volatile std::uint32_t AHB3ENR;   // 0x50
-  std::uint32_t reserved4;          // 0x54
-  volatile std::uint32_t APB1ENR1;  // 0x58
-  volatile std::uint32_t APB1ENR2;  // 0x5C
-  volatile std::uint32_t APB2ENR;   // 0x60
-  std::uint32_t reserved5[9];       // 0x64..0x84
-  volatile std::uint32_t CCIPR;     // 0x88
-  std::uint32_t reserved6;          // 0x8C
-  volatile std::uint32_t BDCR;      // 0x90
-  volatile std::uint32_t CSR;       // 0x94
+  volatile std::uint32_t CR;         // 0x00
+  volatile std::uint32_t ICSCR;      // 0x04
+  volatile std::uint32_t CFGR;       // 0x08
+  volatile std::uint32_t PLLCFGR;    // 0x0C
+  std::uint32_t reserved0[2];        // 0x10, 0x14
+  volatile std::uint32_t CIER;       // 0x18
+  volatile std::uint32_t CIFR;       // 0x1C
+  volatile std::uint32_t CICR;       // 0x20
+  std::uint32_t reserved1;           // 0x24
+  volatile std::uint32_t AHB1RSTR;   // 0x28
+  volatile std::uint32_t AHB2RSTR;   // 0x2C
+  volatile std::uint32_t AHB3RSTR;   // 0x30
+  std::uint32_t reserved2;           // 0x34
+  volatile std::uint32_t APB1RSTR1;  // 0x38
+  volatile std::uint32_t APB1RSTR2;  // 0x3C
+  volatile std::uint32_t APB2RSTR;   // 0x40
+  std::uint32_t reserved3;           // 0x44
+  volatile std::uint32_t AHB1ENR;    // 0x48
+  volatile std::uint32_t AHB2ENR;    // 0x4C
+  volatile std::uint32_t AHB3ENR;    // 0x50
+  std::uint32_t reserved4;           // 0x54
+  volatile std::uint32_t APB1ENR1;   // 0x58
+  volatile std::uint32_t APB1ENR2;   // 0x5C
+  volatile std::uint32_t APB2ENR;    // 0x60
+  std::uint32_t reserved5[9];        // 0x64..0x84
+  volatile std::uint32_t CCIPR;      // 0x88
+  std::uint32_t reserved6;           // 0x8C
+  volatile std::uint32_t BDCR;       // 0x90
+  volatile std::uint32_t CSR;        // 0x94
 };
 static_assert(offsetof(RccRegisters, PLLCFGR) == 0x0C);
 static_assert(offsetof(RccRegisters, AHB1ENR) == 0x48);
@@ -72,12 +72,12 @@ inline constexpr std::uint32_t CFGR_PPRE_Msk = (0x7u << CFGR_PPRE1_Pos) | (0x7u 
 
 inline constexpr std::uint32_t PLLCFGR_SRC_HSI16 = 0x2u;
 inline constexpr std::uint32_t PLLCFGR_SRC_HSE = 0x3u;
-inline constexpr unsigned PLLCFGR_M_Pos = 4;    // divider M = value + 1 (1..16)
-inline constexpr unsigned PLLCFGR_N_Pos = 8;    // multiplier N (8..127)
+inline constexpr unsigned PLLCFGR_M_Pos = 4;  // divider M = value + 1 (1..16)
+inline constexpr unsigned PLLCFGR_N_Pos = 8;  // multiplier N (8..127)
 inline constexpr std::uint32_t PLLCFGR_QEN = 1u << 20;
-inline constexpr unsigned PLLCFGR_Q_Pos = 21;   // 00: /2, 01: /4, 10: /6, 11: /8
+inline constexpr unsigned PLLCFGR_Q_Pos = 21;  // 00: /2, 01: /4, 10: /6, 11: /8
 inline constexpr std::uint32_t PLLCFGR_REN = 1u << 24;
-inline constexpr unsigned PLLCFGR_R_Pos = 25;   // 00: /2, 01: /4, 10: /6, 11: /8
+inline constexpr unsigned PLLCFGR_R_Pos = 25;  // 00: /2, 01: /4, 10: /6, 11: /8
 
 inline constexpr std::uint32_t AHB1ENR_DMA1EN = 1u << 0;
 inline constexpr std::uint32_t AHB1ENR_DMAMUX1EN = 1u << 2;
@@ -111,14 +111,14 @@ inline constexpr std::uint32_t CSR_IWDGRSTF = 1u << 29;  // last reset by the IW
 
 // ---------------------------------------------------------------- PWR
 struct PwrRegisters {
-  volatile std::uint32_t CR1;  // 0x00
-  volatile std::uint32_t CR2;  // 0x04
-  volatile std::uint32_t CR3;  // 0x08
-  volatile std::uint32_t CR4;  // 0x0C
-  volatile std::uint32_t SR1;  // 0x10
-  volatile std::uint32_t SR2;  // 0x14
-  std::uint32_t reserved0[26]; // 0x18..0x7C
-  volatile std::uint32_t CR5;  // 0x80
+  volatile std::uint32_t CR1;   // 0x00
+  volatile std::uint32_t CR2;   // 0x04
+  volatile std::uint32_t CR3;   // 0x08
+  volatile std::uint32_t CR4;   // 0x0C
+  volatile std::uint32_t SR1;   // 0x10
+  volatile std::uint32_t SR2;   // 0x14
+  std::uint32_t reserved0[26];  // 0x18..0x7C
+  volatile std::uint32_t CR5;   // 0x80
 };
 static_assert(offsetof(PwrRegisters, SR2) == 0x14);
 static_assert(offsetof(PwrRegisters, CR5) == 0x80);
@@ -149,22 +149,22 @@ static_assert(offsetof(GpioRegisters, AFR) == 0x20);
 [[nodiscard]] constexpr std::uintptr_t gpio_base(unsigned port) { return 0x4800'0000u + 0x400u * port; }
 
 // ---------------------------------------------------------------- core
-inline constexpr std::uintptr_t kScbCpacr = 0xE000'ED88u;   // FPU access: CP10/CP11 in bits 20..23
+inline constexpr std::uintptr_t kScbCpacr = 0xE000'ED88u;  // FPU access: CP10/CP11 in bits 20..23
 inline constexpr std::uintptr_t kScbVtor = 0xE000'ED08u;
 inline constexpr std::uintptr_t kScbIcsr = 0xE000'ED04u;
 inline constexpr std::uint32_t kIcsrPendSvSet = 1u << 28;
 inline constexpr std::uintptr_t kScbAircr = 0xE000'ED0Cu;
-inline constexpr std::uintptr_t kScbShpr3 = 0xE000'ED20u;   // PendSV priority: bits 23..16, SysTick: 31..24
+inline constexpr std::uintptr_t kScbShpr3 = 0xE000'ED20u;  // PendSV priority: bits 23..16, SysTick: 31..24
 inline constexpr std::uintptr_t kScbCcr = 0xE000'ED14u;
 inline constexpr std::uint32_t kCcrDiv0Trp = 1u << 4;
-inline constexpr std::uintptr_t kNvicIser = 0xE000'E100u;   // 32 interrupts per word
-inline constexpr std::uintptr_t kNvicIpr = 0xE000'E400u;    // one byte per interrupt, top 4 bits used
+inline constexpr std::uintptr_t kNvicIser = 0xE000'E100u;  // 32 interrupts per word
+inline constexpr std::uintptr_t kNvicIpr = 0xE000'E400u;   // one byte per interrupt, top 4 bits used
 inline constexpr std::uintptr_t kDemcr = 0xE000'EDFCu;
 inline constexpr std::uint32_t kDemcrTrcena = 1u << 24;
 inline constexpr std::uintptr_t kDwtCtrl = 0xE000'1000u;
 inline constexpr std::uintptr_t kDwtCyccnt = 0xE000'1004u;
 inline constexpr std::uintptr_t kDbgmcuApb1Fzr1 = 0xE004'2008u;
-inline constexpr std::uint32_t kDbgIwdgStop = 1u << 12;     // IWDG frozen while the core is halted
+inline constexpr std::uint32_t kDbgIwdgStop = 1u << 12;  // IWDG frozen while the core is halted
 inline constexpr std::uint32_t kDbgTim6Stop = 1u << 4;
 
 [[nodiscard]] inline volatile std::uint32_t& reg32(std::uintptr_t addr) {

@@ -64,11 +64,11 @@ struct VectorTable {
 static_assert(sizeof(VectorTable) == 118 * 4);
 
 constexpr VectorTable make_vectors() {
-  VectorTable v{&_estack,
-                {Reset_Handler, NMI_Handler, HardFault_Handler, MemManage_Handler, BusFault_Handler,
-                 UsageFault_Handler, nullptr, nullptr, nullptr, nullptr, SVC_Handler, DebugMon_Handler, nullptr,
-                 PendSV_Handler, SysTick_Handler},
-                {}};
+  VectorTable v{
+      &_estack,
+      {Reset_Handler, NMI_Handler, HardFault_Handler, MemManage_Handler, BusFault_Handler, UsageFault_Handler, nullptr,
+       nullptr, nullptr, nullptr, SVC_Handler, DebugMon_Handler, nullptr, PendSV_Handler, SysTick_Handler},
+      {}};
   for (auto& h : v.irq) h = Default_Handler;
   v.irq[18] = ADC1_2_IRQHandler;
   v.irq[21] = FDCAN1_IT0_IRQHandler;

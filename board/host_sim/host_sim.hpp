@@ -42,10 +42,10 @@ using firmware::Mode;
 struct HostSimOptions {
   sim::PlantParams plant{};
   Eigen::Vector3d start_theta{0.6544985, 0.0, 0.6544985};  // rad (dist, abd, flex): mid-range, 37.5 deg
-  std::size_t flash_page_size = 2048;                         // bytes (STM32G4 page)
-  std::size_t flash_pages = 4;                                // slot A: pages 0-1, slot B: pages 2-3
+  std::size_t flash_page_size = 2048;                      // bytes (STM32G4 page)
+  std::size_t flash_pages = 4;                             // slot A: pages 0-1, slot B: pages 2-3
   std::uint32_t flash_seed = 1;
-  bool realtime = false;                                      // pace cycles to the wall clock
+  bool realtime = false;  // pace cycles to the wall clock
 };
 
 template <typename Scalar>

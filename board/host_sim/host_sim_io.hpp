@@ -25,9 +25,9 @@
 namespace phalanx::board::host_sim {
 
 struct InjectedFaults {
-  std::array<bool, 3> freeze_position{};  // hold the position reading of motor j at its last value
-  Eigen::Vector3d position_offset = Eigen::Vector3d::Zero();     // rad, motor positions
-  Eigen::Vector3d torque_offset = Eigen::Vector3d::Zero();       // N m, joint torque readings
+  std::array<bool, 3> freeze_position{};                      // hold the position reading of motor j at its last value
+  Eigen::Vector3d position_offset = Eigen::Vector3d::Zero();  // rad, motor positions
+  Eigen::Vector3d torque_offset = Eigen::Vector3d::Zero();    // N m, joint torque readings
   Eigen::Vector3d temperature_offset = Eigen::Vector3d::Zero();  // K, temperature readings
 };
 

@@ -39,7 +39,8 @@ struct Args {
 };
 
 void report(const char* what, firmware::CommandResult r) {
-  if (!r.ok()) std::printf("# %s refused: %.*s\n", what, static_cast<int>(to_string(r.error).size()), to_string(r.error).data());
+  if (!r.ok())
+    std::printf("# %s refused: %.*s\n", what, static_cast<int>(to_string(r.error).size()), to_string(r.error).data());
 }
 
 // The Out of put_app_scenario_line() on the host.
@@ -84,8 +85,8 @@ int run_app_steps(const Args& a) {
     std::printf("%s\n", line.s.c_str());
     meets = meets && sim::app_phase_meets_requirement(m);
   }
-  std::printf("# cycles=%u samples_missed=%u stale=%u late_refusals=%u\n", r.cycles, r.samples_missed,
-              r.stale_samples, r.late_refusals);
+  std::printf("# cycles=%u samples_missed=%u stale=%u late_refusals=%u\n", r.cycles, r.samples_missed, r.stale_samples,
+              r.late_refusals);
   if (!meets) std::printf("# a step phase misses the requirement\n");
   return meets ? 0 : 1;
 }
@@ -109,8 +110,9 @@ int run(const Args& a) {
   }
   const auto boot = a.rate != firmware::FirmwareParams{}.loop.rate_hz ? sim.power_cycle() : sim.boot();
   std::printf("# boot: source=%s sequence=%u rate=%.0f Hz scenario=%s\n",
-              boot.source == firmware::BootSource::defaults ? "defaults"
-                                                            : (boot.source == firmware::BootSource::slot_a ? "slot_a" : "slot_b"),
+              boot.source == firmware::BootSource::defaults
+                  ? "defaults"
+                  : (boot.source == firmware::BootSource::slot_a ? "slot_a" : "slot_b"),
               boot.sequence, static_cast<double>(sim.app().active_parameters().loop.rate_hz), a.scenario.c_str());
   std::uint64_t printed = 0;
   sim.set_telemetry_sink([&](const firmware::Telemetry<Scalar>& t) {
@@ -161,9 +163,9 @@ int run(const Args& a) {
     std::printf("# unknown scenario '%s'\n", a.scenario.c_str());
     return 2;
   }
-  std::printf("# end: t=%.4f mode=%.*s fault=%.*s\n", sim.time_s(), static_cast<int>(to_string(sim.app().mode()).size()),
-              to_string(sim.app().mode()).data(), static_cast<int>(to_string(sim.app().fault()).size()),
-              to_string(sim.app().fault()).data());
+  std::printf("# end: t=%.4f mode=%.*s fault=%.*s\n", sim.time_s(),
+              static_cast<int>(to_string(sim.app().mode()).size()), to_string(sim.app().mode()).data(),
+              static_cast<int>(to_string(sim.app().fault()).size()), to_string(sim.app().fault()).data());
   return 0;
 }
 

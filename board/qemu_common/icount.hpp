@@ -29,9 +29,7 @@ inline void start() {
 }
 
 /// Ticks since start(), counting up; differences are wrap-safe.
-[[nodiscard]] inline std::uint32_t now() {
-  return 0xFFFF'FFFFU - mps2::reg(mps2::kDualTimer1Value);
-}
+[[nodiscard]] inline std::uint32_t now() { return 0xFFFF'FFFFU - mps2::reg(mps2::kDualTimer1Value); }
 
 [[nodiscard]] inline std::uint64_t to_instructions(std::uint32_t ticks) {
   return static_cast<std::uint64_t>(ticks) * kInstructionsPerTick;

@@ -13,13 +13,13 @@ inline volatile std::uint32_t& reg(std::uintptr_t addr) { return *reinterpret_ca
 inline constexpr std::uint32_t kSysClkHz = 25'000'000;
 
 // --- System control block ---------------------------------------------
-inline constexpr std::uintptr_t kScbIcsr = 0xE000'ED04;   // interrupt control and state
+inline constexpr std::uintptr_t kScbIcsr = 0xE000'ED04;    // interrupt control and state
 inline constexpr std::uint32_t kIcsrPendStSet = 1U << 26;  // set SysTick pending
 inline constexpr std::uint32_t kIcsrPendSvSet = 1U << 28;  // set PendSV pending
-inline constexpr std::uintptr_t kScbShpr3 = 0xE000'ED20;  // SysTick / PendSV priority
-inline constexpr std::uintptr_t kScbShcsr = 0xE000'ED24;  // fault handler enables
-inline constexpr std::uintptr_t kScbCfsr = 0xE000'ED28;   // configurable fault status
-inline constexpr std::uintptr_t kScbHfsr = 0xE000'ED2C;   // hard fault status
+inline constexpr std::uintptr_t kScbShpr3 = 0xE000'ED20;   // SysTick / PendSV priority
+inline constexpr std::uintptr_t kScbShcsr = 0xE000'ED24;   // fault handler enables
+inline constexpr std::uintptr_t kScbCfsr = 0xE000'ED28;    // configurable fault status
+inline constexpr std::uintptr_t kScbHfsr = 0xE000'ED2C;    // hard fault status
 inline constexpr std::uintptr_t kScbMmfar = 0xE000'ED34;
 inline constexpr std::uintptr_t kScbBfar = 0xE000'ED38;
 inline constexpr std::uintptr_t kScbCcr = 0xE000'ED14;
@@ -40,7 +40,7 @@ inline constexpr std::uintptr_t kDualTimer = 0x4000'2000;
 inline constexpr std::uintptr_t kDualTimer1Load = kDualTimer + 0x00;
 inline constexpr std::uintptr_t kDualTimer1Value = kDualTimer + 0x04;
 inline constexpr std::uintptr_t kDualTimer1Control = kDualTimer + 0x08;
-inline constexpr std::uint32_t kTimerCtrlSize32 = 1U << 1;   // 32-bit counter (else 16)
-inline constexpr std::uint32_t kTimerCtrlEnable = 1U << 7;   // free-running mode when bit 6 is clear
+inline constexpr std::uint32_t kTimerCtrlSize32 = 1U << 1;  // 32-bit counter (else 16)
+inline constexpr std::uint32_t kTimerCtrlEnable = 1U << 7;  // free-running mode when bit 6 is clear
 
 }  // namespace phalanx::board::mps2

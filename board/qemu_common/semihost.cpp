@@ -29,7 +29,8 @@ void exit(int code) {
   const std::uint32_t block[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(code)};
   call(Op::exit_extended, block);
   // Only reached if the host lacks SYS_EXIT_EXTENDED: plain SYS_EXIT keeps pass/fail.
-  call(Op::exit, reinterpret_cast<const void*>(code == 0 ? kAdpStoppedApplicationExit : kAdpStoppedRunTimeErrorUnknown));
+  call(Op::exit,
+       reinterpret_cast<const void*>(code == 0 ? kAdpStoppedApplicationExit : kAdpStoppedRunTimeErrorUnknown));
   for (;;) asm volatile("wfi");
 }
 

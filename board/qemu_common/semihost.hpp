@@ -10,9 +10,9 @@ namespace phalanx::board::semihost {
 
 enum class Op : std::uint32_t {
   open = 0x01,
-  write0 = 0x04,  // NUL-terminated string to the debug console
-  write = 0x05,   // buffer to a handle; returns the number of bytes NOT written
-  exit = 0x18,    // AArch32: r1 = reason only -> QEMU exits 0 or 1
+  write0 = 0x04,         // NUL-terminated string to the debug console
+  write = 0x05,          // buffer to a handle; returns the number of bytes NOT written
+  exit = 0x18,           // AArch32: r1 = reason only -> QEMU exits 0 or 1
   exit_extended = 0x20,  // r1 -> {reason, subcode}: the subcode is the exit status
 };
 

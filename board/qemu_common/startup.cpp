@@ -43,25 +43,91 @@ constexpr int kExternalIrqs = 32;  // AN385/AN386 NVIC
 
 // IRQ n of the board: weak, so that a driver defines Irq<n>_Handler-style
 // entries by name only when it needs one. All unused ones report and exit.
-#define PHALANX_IRQ(n) extern "C" void IRQ##n##_Handler() noexcept __attribute__((weak, alias("Default_Handler")));
-PHALANX_IRQ(0) PHALANX_IRQ(1) PHALANX_IRQ(2) PHALANX_IRQ(3) PHALANX_IRQ(4) PHALANX_IRQ(5) PHALANX_IRQ(6)
-PHALANX_IRQ(7) PHALANX_IRQ(8) PHALANX_IRQ(9) PHALANX_IRQ(10) PHALANX_IRQ(11) PHALANX_IRQ(12) PHALANX_IRQ(13)
-PHALANX_IRQ(14) PHALANX_IRQ(15) PHALANX_IRQ(16) PHALANX_IRQ(17) PHALANX_IRQ(18) PHALANX_IRQ(19) PHALANX_IRQ(20)
-PHALANX_IRQ(21) PHALANX_IRQ(22) PHALANX_IRQ(23) PHALANX_IRQ(24) PHALANX_IRQ(25) PHALANX_IRQ(26) PHALANX_IRQ(27)
-PHALANX_IRQ(28) PHALANX_IRQ(29) PHALANX_IRQ(30) PHALANX_IRQ(31)
+#define PHALANX_IRQ(n) extern "C" void IRQ##n##_Handler() noexcept __attribute__((weak, alias("Default_Handler")))
+PHALANX_IRQ(0);
+PHALANX_IRQ(1);
+PHALANX_IRQ(2);
+PHALANX_IRQ(3);
+PHALANX_IRQ(4);
+PHALANX_IRQ(5);
+PHALANX_IRQ(6);
+PHALANX_IRQ(7);
+PHALANX_IRQ(8);
+PHALANX_IRQ(9);
+PHALANX_IRQ(10);
+PHALANX_IRQ(11);
+PHALANX_IRQ(12);
+PHALANX_IRQ(13);
+PHALANX_IRQ(14);
+PHALANX_IRQ(15);
+PHALANX_IRQ(16);
+PHALANX_IRQ(17);
+PHALANX_IRQ(18);
+PHALANX_IRQ(19);
+PHALANX_IRQ(20);
+PHALANX_IRQ(21);
+PHALANX_IRQ(22);
+PHALANX_IRQ(23);
+PHALANX_IRQ(24);
+PHALANX_IRQ(25);
+PHALANX_IRQ(26);
+PHALANX_IRQ(27);
+PHALANX_IRQ(28);
+PHALANX_IRQ(29);
+PHALANX_IRQ(30);
+PHALANX_IRQ(31);
 #undef PHALANX_IRQ
 
 // The table the core reads at reset (VTOR = 0 on MPS2: code SSRAM at 0x0).
 extern "C" __attribute__((section(".vectors"), used)) const Vector g_vectors[16 + kExternalIrqs] = {
     reinterpret_cast<Vector>(__stack_top__),
-    Reset_Handler, NMI_Handler, HardFault_Handler, MemManage_Handler, BusFault_Handler, UsageFault_Handler,
-    nullptr, nullptr, nullptr, nullptr,
-    SVC_Handler, DebugMon_Handler, nullptr, PendSV_Handler, SysTick_Handler,
-    IRQ0_Handler, IRQ1_Handler, IRQ2_Handler, IRQ3_Handler, IRQ4_Handler, IRQ5_Handler, IRQ6_Handler,
-    IRQ7_Handler, IRQ8_Handler, IRQ9_Handler, IRQ10_Handler, IRQ11_Handler, IRQ12_Handler, IRQ13_Handler,
-    IRQ14_Handler, IRQ15_Handler, IRQ16_Handler, IRQ17_Handler, IRQ18_Handler, IRQ19_Handler, IRQ20_Handler,
-    IRQ21_Handler, IRQ22_Handler, IRQ23_Handler, IRQ24_Handler, IRQ25_Handler, IRQ26_Handler, IRQ27_Handler,
-    IRQ28_Handler, IRQ29_Handler, IRQ30_Handler, IRQ31_Handler,
+    Reset_Handler,
+    NMI_Handler,
+    HardFault_Handler,
+    MemManage_Handler,
+    BusFault_Handler,
+    UsageFault_Handler,
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
+    SVC_Handler,
+    DebugMon_Handler,
+    nullptr,
+    PendSV_Handler,
+    SysTick_Handler,
+    IRQ0_Handler,
+    IRQ1_Handler,
+    IRQ2_Handler,
+    IRQ3_Handler,
+    IRQ4_Handler,
+    IRQ5_Handler,
+    IRQ6_Handler,
+    IRQ7_Handler,
+    IRQ8_Handler,
+    IRQ9_Handler,
+    IRQ10_Handler,
+    IRQ11_Handler,
+    IRQ12_Handler,
+    IRQ13_Handler,
+    IRQ14_Handler,
+    IRQ15_Handler,
+    IRQ16_Handler,
+    IRQ17_Handler,
+    IRQ18_Handler,
+    IRQ19_Handler,
+    IRQ20_Handler,
+    IRQ21_Handler,
+    IRQ22_Handler,
+    IRQ23_Handler,
+    IRQ24_Handler,
+    IRQ25_Handler,
+    IRQ26_Handler,
+    IRQ27_Handler,
+    IRQ28_Handler,
+    IRQ29_Handler,
+    IRQ30_Handler,
+    IRQ31_Handler,
 };
 
 // main() may not be called by name in C++; this is the same symbol.

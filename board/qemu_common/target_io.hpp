@@ -8,8 +8,8 @@
 namespace phalanx::target {
 
 /// Exit statuses that are not test-failure counts.
-inline constexpr int kExitFault = 250;       // HardFault / MemManage / BusFault / UsageFault
-inline constexpr int kExitAssert = 251;      // eigen_assert, assert(), abort(), pure virtual call
+inline constexpr int kExitFault = 250;   // HardFault / MemManage / BusFault / UsageFault
+inline constexpr int kExitAssert = 251;  // eigen_assert, assert(), abort(), pure virtual call
 inline constexpr int kExitUnexpectedIrq = 252;
 inline constexpr int kMaxFailureExit = 249;  // a failure count is clamped to this
 

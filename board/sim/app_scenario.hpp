@@ -66,8 +66,8 @@ inline constexpr double kAppStartDeg[3] = {20.0, 0.0, 30.0};
 }
 
 struct AppScenarioResult {
-  bool ok = false;                 // every scripted step did what it should
-  const char* failure = "";        // the first that did not
+  bool ok = false;           // every scripted step did what it should
+  const char* failure = "";  // the first that did not
   ScenarioMetrics flexion{};
   ScenarioMetrics abduction{};
   std::uint32_t cycles = 0;

@@ -84,8 +84,7 @@ template <typename T>
   std::optional<FingerPlant> plant = FingerPlant::create(plant_params);
   if (!plant) return out;
 
-  const Eigen::Vector3d start(s.start_dist_deg * kDegToRad, s.start_abd_deg * kDegToRad,
-                              s.start_flex_deg * kDegToRad);
+  const Eigen::Vector3d start(s.start_dist_deg * kDegToRad, s.start_abd_deg * kDegToRad, s.start_flex_deg * kDegToRad);
   plant->reset(start);
   // (abd, flex) unit vectors of the step's axis and of the other one.
   const Eigen::Vector2d u = s.axis == StepAxis::flexion ? Eigen::Vector2d(0.0, 1.0) : Eigen::Vector2d(1.0, 0.0);

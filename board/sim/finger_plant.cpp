@@ -405,7 +405,7 @@ double FingerPlant::gaussian() {
     has_spare_ = false;
     return gauss_spare_;
   }
-  constexpr double k2m53 = 1.0 / 9007199254740992.0;  // 2^-53
+  constexpr double k2m53 = 1.0 / 9007199254740992.0;                            // 2^-53
   const double u1 = static_cast<double>((next_u64(rng_) >> 11U) + 1U) * k2m53;  // (0, 1]
   const double u2 = static_cast<double>(next_u64(rng_) >> 11U) * k2m53;         // [0, 1)
   const double r = std::sqrt(-2.0 * std::log(u1));

@@ -36,8 +36,8 @@ namespace phalanx::sim {
 
 /// What the firmware would read (sampled at the end of each step()).
 struct Sensors {
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();            // quantised motor positions (rad)
-  Eigen::Vector3d qdot = Eigen::Vector3d::Zero();         // filtered backward difference (rad/s)
+  Eigen::Vector3d q = Eigen::Vector3d::Zero();     // quantised motor positions (rad)
+  Eigen::Vector3d qdot = Eigen::Vector3d::Zero();  // filtered backward difference (rad/s)
   // Joint torque sensors (dist, abd, flex) (N m): the torque the drive train
   // transmits into the links, tau_joint = I_link theta_ddot - (tau_ext +
   // tau_stop + tau_grav), sampled at the last substep, plus Gaussian noise.
@@ -62,10 +62,10 @@ struct Truth {
   Eigen::Vector3d tau_stop = Eigen::Vector3d::Zero();      // stop torques in joint space (N m)
   Eigen::Vector3d temperature = Eigen::Vector3d::Zero();   // degC
   std::array<bool, 3> stuck{};                             // sticking in the last substep
-  double kinetic_energy = 0.0;       // 1/2 qdot^T M qdot (J)
-  double work_in = 0.0;              // sum h qdot+ . (motor + joint-space torques) since reset (J)
-  double friction_dissipated = 0.0;  // sum h qdot+ . (B qdot+ + f) since reset (J), never decreasing
-  double numerical_dissipated = 0.0; // sum 1/2 |dqdot|_M^2 since reset (J): implicit Euler's own loss
+  double kinetic_energy = 0.0;                             // 1/2 qdot^T M qdot (J)
+  double work_in = 0.0;                // sum h qdot+ . (motor + joint-space torques) since reset (J)
+  double friction_dissipated = 0.0;    // sum h qdot+ . (B qdot+ + f) since reset (J), never decreasing
+  double numerical_dissipated = 0.0;   // sum 1/2 |dqdot|_M^2 since reset (J): implicit Euler's own loss
   std::uint64_t solver_fallbacks = 0;  // substeps where no stick/slip case was consistent (see .cpp)
 };
 
@@ -99,7 +99,7 @@ class FingerPlant {
   [[nodiscard]] static Eigen::Matrix3d jacobian();
 
  private:
-  struct Levels {  // friction of one motor for one substep
+  struct Levels {                 // friction of one motor for one substep
     double stick_pos, stick_neg;  // stiction bounds (>= 0): f in [-stick_neg, stick_pos]
     double slip_pos, slip_neg;    // slip levels (>= 0) for v+ > 0 / v+ < 0
     double b;                     // viscous coefficient

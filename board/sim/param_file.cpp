@@ -61,7 +61,7 @@ std::optional<double> unit_factor(std::string_view file_unit, std::string_view d
     double factor;
   };
   static constexpr Conv table[] = {
-      {"deg", "rad", deg},      {"rad", "deg", 1.0 / deg},      {"deg/s", "rad/s", deg},
+      {"deg", "rad", deg},           {"rad", "deg", 1.0 / deg}, {"deg/s", "rad/s", deg},
       {"rad/s", "deg/s", 1.0 / deg}, {"mm", "m", 1.0e-3},       {"m", "mm", 1.0e3},
   };
   for (const Conv& c : table) {
@@ -72,16 +72,26 @@ std::optional<double> unit_factor(std::string_view file_unit, std::string_view d
 
 std::string_view type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -130,7 +140,8 @@ std::string choices_text(const ParamMeta& m) {
 }
 
 std::string range_text(const ParamMeta& m) {
-  return "[" + format_float(m.min) + ", " + format_float(m.max) + "]" + (m.unit.empty() ? "" : " " + std::string(m.unit));
+  return "[" + format_float(m.min) + ", " + format_float(m.max) + "]" +
+         (m.unit.empty() ? "" : " " + std::string(m.unit));
 }
 
 /// Value of a leaf as a double (float leaves through their shortest text,
@@ -144,8 +155,8 @@ struct Binder {
   std::string_view file;
   const Schema& schema;
   ParamLoadResult result;
-  std::vector<std::string> paths;       // per slot: dotted path
-  std::vector<std::uint32_t> lines;     // per slot: line of its key/table (0 = not seen)
+  std::vector<std::string> paths;    // per slot: dotted path
+  std::vector<std::uint32_t> lines;  // per slot: line of its key/table (0 = not seen)
 
   struct Frame {
     const toml::table* table;  // nullptr when missing (already reported)
@@ -164,7 +175,8 @@ struct Binder {
     const toml::table* t = node.as_table();
     if (t == nullptr) {
       error_at(node, path,
-               "expected { value = <number>, unit = " + quote_str(s.meta.unit) + " }, found " + std::string(type_name(node)));
+               "expected { value = <number>, unit = " + quote_str(s.meta.unit) + " }, found " +
+                   std::string(type_name(node)));
       return;
     }
     for (auto&& [k, v] : *t) {
@@ -199,7 +211,8 @@ struct Binder {
     }
     const std::optional<double> factor = unit_factor(us->get(), s.meta.unit);
     if (!factor) {
-      error_at(*un, path, "unit " + quote_str(us->get()) + " does not match the declared unit " + quote_str(s.meta.unit));
+      error_at(*un, path,
+               "unit " + quote_str(us->get()) + " does not match the declared unit " + quote_str(s.meta.unit));
       return;
     }
     x *= *factor;
@@ -237,7 +250,9 @@ struct Binder {
     lines[i] = node->source().begin.line;
     switch (s.kind) {
       case SlotKind::f32:
-      case SlotKind::f64: bind_number(s, path, *node); break;
+      case SlotKind::f64:
+        bind_number(s, path, *node);
+        break;
       case SlotKind::boolean:
         if (const auto* b = node->as_boolean()) {
           *static_cast<bool*>(s.field) = b->get();
@@ -248,8 +263,9 @@ struct Binder {
       case SlotKind::enumeration: {
         const auto* str = node->as_string();
         if (str == nullptr) {
-          error_at(*node, path, "expected one of \"" + choices_text(s.meta) + "\" (a string), found " +
-                                    std::string(type_name(*node)));
+          error_at(
+              *node, path,
+              "expected one of \"" + choices_text(s.meta) + "\" (a string), found " + std::string(type_name(*node)));
           break;
         }
         bool found = false;
@@ -263,7 +279,8 @@ struct Binder {
         break;
       }
       case SlotKind::group_begin:
-      case SlotKind::group_end: break;
+      case SlotKind::group_end:
+        break;
     }
   }
 
@@ -454,7 +471,8 @@ std::string schema_to_toml(const Schema& schema, std::string_view title) {
           break;
         }
         case SlotKind::group_begin:
-        case SlotKind::group_end: break;
+        case SlotKind::group_end:
+          break;
       }
     }
     void group(std::size_t begin, const std::string& path) {
@@ -494,7 +512,9 @@ nlohmann::json schema_to_json(const Schema& schema, bool with_meta) {
           stack.push_back(&g);
         }
         break;
-      case SlotKind::group_end: stack.pop_back(); break;
+      case SlotKind::group_end:
+        stack.pop_back();
+        break;
       case SlotKind::f32:
       case SlotKind::f64: {
         nlohmann::json j = {{"value", leaf_number(s)}, {"unit", std::string(s.meta.unit)}};
@@ -506,7 +526,9 @@ nlohmann::json schema_to_json(const Schema& schema, bool with_meta) {
         (*stack.back())[std::string(s.name)] = std::move(j);
         break;
       }
-      case SlotKind::boolean: (*stack.back())[std::string(s.name)] = *static_cast<const bool*>(s.field); break;
+      case SlotKind::boolean:
+        (*stack.back())[std::string(s.name)] = *static_cast<const bool*>(s.field);
+        break;
       case SlotKind::enumeration: {
         const std::int64_t i = s.get_enum(s.field);
         (*stack.back())[std::string(s.name)] =

@@ -126,7 +126,7 @@ struct SchemaBuilder {
   void operator()(const control::ParamMeta& m, double& f) { leaf(SlotKind::f64, m, &f); }
   void operator()(const control::ParamMeta& m, bool& f) { leaf(SlotKind::boolean, m, &f); }
   template <class E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   void operator()(const control::ParamMeta& m, E& e) {
     leaf(SlotKind::enumeration, m, &e);
     out->back().get_enum = [](const void* p) {

@@ -28,8 +28,7 @@ struct RangeCheckerF64 {
   control::Validation result;
 
   template <class T>
-    requires(std::is_same_v<T, float> || std::is_same_v<T, double>)
-  void check(const control::ParamMeta& m, T v) {
+  requires(std::is_same_v<T, float> || std::is_same_v<T, double>) void check(const control::ParamMeta& m, T v) {
     if (!result.ok()) return;
     if (std::isnan(v)) {
       result = control::Validation::fail(m.name, "not a number");
@@ -43,7 +42,7 @@ struct RangeCheckerF64 {
   void operator()(const control::ParamMeta& m, const double& v) { check(m, v); }
   void operator()(const control::ParamMeta&, const bool&) {}
   template <typename E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   void operator()(const control::ParamMeta& m, const E& v) {
     if (!result.ok()) return;
     const auto i = static_cast<std::underlying_type_t<E>>(v);

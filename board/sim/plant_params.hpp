@@ -18,7 +18,7 @@ using control::Validation;
 /// Rotor + gear inertia per motor (output side) and link inertias about the
 /// joint axes.
 struct InertiaParams {
-  double rotor1 = 2.0e-3;     // kg m^2
+  double rotor1 = 2.0e-3;  // kg m^2
   double rotor2 = 2.0e-3;
   double rotor3 = 2.0e-3;
   double link_dist = 1.0e-4;  // about the distal axis (both outer links, coupled 1:1)
@@ -109,11 +109,11 @@ struct FrictionParams {
 /// First-order thermal model per motor (same motor type for all three):
 ///   C_th dT/dt = k_loss tau_motor^2 - (T - T_amb) / R_th
 struct ThermalParams {
-  double capacity = 4.5;    // J/K
-  double resistance = 22.0; // K/W  (time constant R C ~ 100 s)
-  double loss_coeff = 0.3;  // W/(N m)^2, copper loss per output torque squared
-  double ambient = 25.0;    // degC, also the initial temperature
-  double reference = 25.0;  // degC, where b and c have their nominal values
+  double capacity = 4.5;     // J/K
+  double resistance = 22.0;  // K/W  (time constant R C ~ 100 s)
+  double loss_coeff = 0.3;   // W/(N m)^2, copper loss per output torque squared
+  double ambient = 25.0;     // degC, also the initial temperature
+  double reference = 25.0;   // degC, where b and c have their nominal values
   template <class Self, class V>
   static void visit_params(Self& self, V& v) {
     v(ParamMeta{"capacity", "J/K", 1.0e-3F, 1.0e4F, "heat capacity of one motor"}, self.capacity);
@@ -121,8 +121,7 @@ struct ThermalParams {
     v(ParamMeta{"loss_coeff", "W/(N m)^2", 0.0F, 100.0F, "heat per output torque squared (copper loss)"},
       self.loss_coeff);
     v(ParamMeta{"ambient", "degC", -40.0F, 150.0F, "ambient (and initial) temperature"}, self.ambient);
-    v(ParamMeta{"reference", "degC", -40.0F, 150.0F, "temperature of the nominal friction values"},
-      self.reference);
+    v(ParamMeta{"reference", "degC", -40.0F, 150.0F, "temperature of the nominal friction values"}, self.reference);
   }
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };
@@ -187,12 +186,12 @@ struct GravityParams {
 
 /// The sensors as the firmware sees them, sampled at the end of every step().
 struct SensorParams {
-  double counts_per_rev = 262144.0;    // encoder counts per output revolution (2^18)
-  double velocity_cutoff = 400.0;      // rad/s, low-pass after the backward difference
-  double torque_noise_std = 0.005;     // N m, joint torque sensor noise
-  double temperature_noise_std = 0.0;  // K
+  double counts_per_rev = 262144.0;        // encoder counts per output revolution (2^18)
+  double velocity_cutoff = 400.0;          // rad/s, low-pass after the backward difference
+  double torque_noise_std = 0.005;         // N m, joint torque sensor noise
+  double temperature_noise_std = 0.0;      // K
   double temperature_resolution = 0.0625;  // K (0 = not quantised)
-  double seed = 1.0;                   // noise generator seed (an integer)
+  double seed = 1.0;                       // noise generator seed (an integer)
   template <class Self, class V>
   static void visit_params(Self& self, V& v) {
     v(ParamMeta{"counts_per_rev", "", 4.0F, 1.6777216e7F, "position counts per output revolution (an integer)"},
@@ -223,8 +222,7 @@ struct IntegrationParams {
   double substeps = 10.0;  // per step() call (an integer)
   template <class Self, class V>
   static void visit_params(Self& self, V& v) {
-    v(ParamMeta{"substeps", "", 1.0F, 1000.0F, "integration substeps per control period (an integer)"},
-      self.substeps);
+    v(ParamMeta{"substeps", "", 1.0F, 1000.0F, "integration substeps per control period (an integer)"}, self.substeps);
   }
   [[nodiscard]] Validation validate() const {
     if (const Validation r = validate_ranges(*this); !r.ok()) return r;
@@ -260,7 +258,6 @@ struct PlantParams {
   }
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };
-
 
 /// The thumb defaults (= PlantParams{}).
 [[nodiscard]] inline PlantParams default_plant_params() { return PlantParams{}; }

@@ -38,8 +38,7 @@ struct AdmittanceConfig {
     v(ParamMeta{"enabled", "", 0.0F, 1.0F, "admittance (compliance) on"}, self.enabled);
     v(ParamMeta{"stiffness_abd", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, abduction"}, self.stiffness_abd);
     v(ParamMeta{"stiffness_flex", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, flexion"}, self.stiffness_flex);
-    v(ParamMeta{"stiffness_dist", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, distal joints"},
-      self.stiffness_dist);
+    v(ParamMeta{"stiffness_dist", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, distal joints"}, self.stiffness_dist);
     v(ParamMeta{"torque_cutoff", "rad/s", 0.1F, 1.0e4F, "cut-off of the low-pass on the measured joint torque"},
       self.torque_cutoff);
     v(ParamMeta{"sample_period", "s", 1.0e-5F, 0.1F, "period of update()"}, self.sample_period);

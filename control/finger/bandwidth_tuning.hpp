@@ -27,9 +27,9 @@
 namespace phalanx::control {
 
 struct BandwidthTuning {
-  float omega = 120.0F;      // nominal closed-loop bandwidth (rad/s)
-  float dob_ratio = 12.0F;   // g / omega
-  float dob_max = 800.0F;    // rad/s: g ts <= 0.8 at 1 kHz
+  float omega = 120.0F;     // nominal closed-loop bandwidth (rad/s)
+  float dob_ratio = 12.0F;  // g / omega
+  float dob_max = 800.0F;   // rad/s: g ts <= 0.8 at 1 kHz
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {

@@ -101,8 +101,8 @@ class FingerController {
     for (int j = 0; j < 3; ++j) {
       const auto uj = static_cast<std::size_t>(j);
       out.tau_friction(j) = friction_[uj].update(m.qdot(j), q_ref_dot(j), q_ref(j) - m.q(j));
-      tau_extra(j) = (friction_enabled_[uj] ? out.tau_friction(j) : T(0)) +
-                     (torque_dob_feedback_ ? out.tau_disturbance(j) : T(0));
+      tau_extra(j) =
+          (friction_enabled_[uj] ? out.tau_friction(j) : T(0)) + (torque_dob_feedback_ ? out.tau_disturbance(j) : T(0));
     }
 
     // 5. Torque limit and duty, with anti-windup from what was really applied.

@@ -7,8 +7,8 @@
 #include <string_view>
 
 #include "control/admittance/admittance.hpp"
-#include "control/frs/base_joint_controller.hpp"
 #include "control/friction/friction_compensator.hpp"
+#include "control/frs/base_joint_controller.hpp"
 #include "control/limits/joint_limits.hpp"
 #include "control/observer/disturbance_observer.hpp"
 #include "control/params/param.hpp"

@@ -20,9 +20,9 @@ enum class JointIndex : int { dist = 0, abd = 1, flex = 2 };
 /// What the loop samples every cycle.
 template <typename T>
 struct FingerMeasurement {
-  Vec3<T> q = Vec3<T>::Zero();           // motor positions (rad)
-  Vec3<T> qdot = Vec3<T>::Zero();        // motor velocity estimates (rad/s)
-  Vec3<T> tau_joint = Vec3<T>::Zero();   // joint torque sensors (dist, abd, flex) (N m)
+  Vec3<T> q = Vec3<T>::Zero();          // motor positions (rad)
+  Vec3<T> qdot = Vec3<T>::Zero();       // motor velocity estimates (rad/s)
+  Vec3<T> tau_joint = Vec3<T>::Zero();  // joint torque sensors (dist, abd, flex) (N m)
 };
 
 /// Joint-space reference: position, velocity and acceleration (dist, abd, flex).

@@ -41,28 +41,50 @@ concept FixedPoint = is_fixed<T>::value;
 // unqualified call that sees both these and phalanx::math's overloads picks
 // the more specialised phalanx::math one instead of being ambiguous.
 template <FixedPoint T>
-[[nodiscard]] constexpr T abs(T x) { return math::abs(x); }
+[[nodiscard]] constexpr T abs(T x) {
+  return math::abs(x);
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T sqrt(T x) { return math::sqrt(x); }
+[[nodiscard]] constexpr T sqrt(T x) {
+  return math::sqrt(x);
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T exp(T x) { return math::exp(x); }
+[[nodiscard]] constexpr T exp(T x) {
+  return math::exp(x);
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T tanh(T x) { return math::tanh(x); }
+[[nodiscard]] constexpr T tanh(T x) {
+  return math::tanh(x);
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T abs2(T x) { return x * x; }
+[[nodiscard]] constexpr T abs2(T x) {
+  return x * x;
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T real(T x) { return x; }
+[[nodiscard]] constexpr T real(T x) {
+  return x;
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T imag(T) { return T{}; }
+[[nodiscard]] constexpr T imag(T) {
+  return T{};
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr T conj(T x) { return x; }
+[[nodiscard]] constexpr T conj(T x) {
+  return x;
+}
 // A fixed-point value is always finite: overflow saturates, NaN converts to 0.
 template <FixedPoint T>
-[[nodiscard]] constexpr bool isfinite(T) { return true; }
+[[nodiscard]] constexpr bool isfinite(T) {
+  return true;
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr bool isnan(T) { return false; }
+[[nodiscard]] constexpr bool isnan(T) {
+  return false;
+}
 template <FixedPoint T>
-[[nodiscard]] constexpr bool isinf(T) { return false; }
+[[nodiscard]] constexpr bool isinf(T) {
+  return false;
+}
 
 }  // namespace phalanx::fixed
 

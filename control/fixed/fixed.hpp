@@ -27,7 +27,8 @@ namespace phalanx::fixed {
 template <int FracBits>
 class Fixed {
   static_assert(FracBits >= 1 && FracBits <= 30, "Fixed<F>: F must leave a sign bit and one integer bit");
-  static_assert(sizeof(std::int64_t) == 2 * sizeof(std::int32_t), "Fixed<F>: the intermediate must hold a full product");
+  static_assert(sizeof(std::int64_t) == 2 * sizeof(std::int32_t),
+                "Fixed<F>: the intermediate must hold a full product");
   static_assert((std::int64_t{-3} >> 1) == -2, "Fixed<F>: needs an arithmetic right shift (C++20 guarantees it)");
 
  public:
@@ -39,12 +40,12 @@ class Fixed {
   constexpr Fixed() = default;
 
   template <typename F>
-    requires std::is_floating_point_v<F>
+  requires std::is_floating_point_v<F>
   constexpr explicit Fixed(F value) : raw_(from_floating(value)) {}
 
   template <typename I>
-    requires(std::is_integral_v<I> && !std::is_same_v<I, bool>)
-  constexpr explicit Fixed(I value) : raw_(from_integer(value)) {}
+  requires(std::is_integral_v<I> && !std::is_same_v<I, bool>) constexpr explicit Fixed(I value)
+      : raw_(from_integer(value)) {}
   /// Q16(flag) is almost always a slip; say what you mean: flag ? Q16(1) : Q16(0).
   explicit Fixed(bool) = delete;
 
@@ -56,10 +57,8 @@ class Fixed {
   [[nodiscard]] constexpr raw_type raw() const { return raw_; }
 
   template <typename F>
-    requires std::is_floating_point_v<F>
-  constexpr explicit operator F() const {
-    return static_cast<F>(raw_) / static_cast<F>(one_raw);
-  }
+  requires std::is_floating_point_v<F>
+  constexpr explicit operator F() const { return static_cast<F>(raw_) / static_cast<F>(one_raw); }
   [[nodiscard]] constexpr double to_double() const { return static_cast<double>(*this); }
   [[nodiscard]] constexpr float to_float() const { return static_cast<float>(*this); }
 
@@ -120,7 +119,8 @@ class Fixed {
   constexpr Fixed& operator/=(Fixed b) { return *this = *this / b; }
 
   friend constexpr bool operator==(Fixed a, Fixed b) = default;
-  friend constexpr auto operator<=>(Fixed a, Fixed b) = default;  // NOLINT(modernize-use-nullptr): clang-tidy 14 false positive on defaulted <=>
+  friend constexpr auto operator<=>(Fixed a, Fixed b) =
+      default;  // NOLINT(modernize-use-nullptr): clang-tidy 14 false positive on defaulted <=>
 
  private:
   static constexpr raw_type saturate(wide_type v) {
@@ -166,7 +166,7 @@ class Fixed {
   }
   template <typename F>
   static constexpr raw_type from_floating(F value) {
-    if (__builtin_isnan(value)) return 0;  // NaN maps to zero, not to an arbitrary raw value
+    if (__builtin_isnan(value)) return 0;              // NaN maps to zero, not to an arbitrary raw value
     const F scaled = value * static_cast<F>(one_raw);  // exact: a power of two (or +-inf)
     // 2^31 and -2^31 are exact in every floating type, INT32_MAX is not in float.
     constexpr F hi = F(2147483648.0);
@@ -188,7 +188,8 @@ class Fixed {
       if (static_cast<wide_type>(value) < -limit - 1) return std::numeric_limits<raw_type>::min();
       if (static_cast<wide_type>(value) > limit) return std::numeric_limits<raw_type>::max();
     } else {
-      if (static_cast<std::uint64_t>(value) > static_cast<std::uint64_t>(limit)) return std::numeric_limits<raw_type>::max();
+      if (static_cast<std::uint64_t>(value) > static_cast<std::uint64_t>(limit))
+        return std::numeric_limits<raw_type>::max();
     }
     return static_cast<raw_type>(static_cast<wide_type>(value) * wide_type{one_raw});
   }

@@ -26,9 +26,7 @@ using u64 = std::uint64_t;
 using i64 = std::int64_t;
 
 /// |raw| as unsigned: |INT32_MIN| = 2^31 is representable.
-constexpr u32 magnitude(std::int32_t raw) {
-  return raw < 0 ? u32{0} - static_cast<u32>(raw) : static_cast<u32>(raw);
-}
+constexpr u32 magnitude(std::int32_t raw) { return raw < 0 ? u32{0} - static_cast<u32>(raw) : static_cast<u32>(raw); }
 
 /// floor(sqrt(n)) with n - floor^2 in rem; bit-by-bit, no division.
 struct IsqrtResult {
@@ -79,9 +77,7 @@ constexpr u64 log2e_q36(u32 a, int fb) {
 }
 
 /// a * b / 2^36 rounded, for a, b < 2^32 (all Q36 values below 1/16).
-constexpr u32 mul_q36(u32 a, u32 b) {
-  return static_cast<u32>((u64{a} * u64{b} + (u64{1} << 35)) >> 36);
-}
+constexpr u32 mul_q36(u32 a, u32 b) { return static_cast<u32>((u64{a} * u64{b} + (u64{1} << 35)) >> 36); }
 
 /// 2^y for y = z / 2^36: returns m in [2^62, 2^63] and n with 2^y = m * 2^(n-62).
 /// Error of m * 2^-62 (in [1, 2]) < 2^-34.5: y truncation 2^-36 * ln 2, t
@@ -92,8 +88,8 @@ struct Exp2Parts {
 };
 constexpr Exp2Parts exp2_q36(i64 z) {
   constexpr u64 frac_mask = (u64{1} << 36) - 1;
-  const u64 f = static_cast<u64>(z) & frac_mask;  // y - floor(y), Q36
-  const int n = static_cast<int>(z >> 36);        // floor(y): arithmetic shift
+  const u64 f = static_cast<u64>(z) & frac_mask;       // y - floor(y), Q36
+  const int n = static_cast<int>(z >> 36);             // floor(y): arithmetic shift
   const auto idx = static_cast<unsigned>(f >> 32);     // top 4 fraction bits
   const auto r = static_cast<u32>(f & 0xffffffffULL);  // rest < 1/16, Q36
   // t = r * ln2 < ln(2)/16 ~ 0.0433, Q36; 2^r = e^t.
@@ -118,7 +114,7 @@ constexpr Exp2Parts exp2_q36(i64 z) {
 
 /// m * 2^(e - 62) rounded to nearest, m < 2^63 + 2^36; 0 when it is below 0.5.
 constexpr u64 scale_round(u64 m, int e) {
-  const int shift = 62 - e;  // callers guarantee e <= 30, so shift >= 32
+  const int shift = 62 - e;   // callers guarantee e <= 30, so shift >= 32
   if (shift >= 64) return 0;  // m < 2^64 / 2: below one half
   return ((m >> (shift - 1)) + 1) >> 1;
 }
@@ -192,8 +188,8 @@ template <int F>
     const d::u64 one_k = d::u64{1} << k;
     const d::u64 e_raw = sh >= 64 ? 0 : ((p.mantissa >> (sh - 1)) + 1) >> 1;
     const d::u64 e = e_raw > one_k ? one_k : e_raw;  // e <= 1 (guard only: m < 2^63 here)
-    const d::u64 num = one_k - e;  // (1 - e) 2^k, >= 0
-    const d::u64 den = one_k + e;  // (1 + e) 2^k, in [2^k, 2^(k+1)]
+    const d::u64 num = one_k - e;                    // (1 - e) 2^k, >= 0
+    const d::u64 den = one_k + e;                    // (1 + e) 2^k, in [2^k, 2^(k+1)]
     // (num / den) * 2^F rounded: 2 num 2^F <= 2^63, so no overflow in u64.
     const d::u64 q = ((num << (F + 1)) + den) / (2 * den);  // <= 2^F
     t = Fixed<F>::from_raw(static_cast<std::int32_t>(q));

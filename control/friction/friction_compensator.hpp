@@ -67,8 +67,8 @@ struct FrictionCompensatorConfig {
   // Identify per motor (SPEC §2.2, thesis Table 2.5: b 0.39..0.42, c 0.32..0.53
   // for the thumb base motors). Zero until identified: compensation then adds
   // nothing, which is the safe starting point.
-  float b = 0.0F;       // N m s/rad
-  float c = 0.0F;       // N m
+  float b = 0.0F;        // N m s/rad
+  float c = 0.0F;        // N m
   float v_dead = 0.02F;  // rad/s
   float v_full = 0.2F;   // rad/s
   float tau_max = 1.0F;  // N m
@@ -83,8 +83,8 @@ struct FrictionCompensatorConfig {
     v(ParamMeta{"v_dead", "rad/s", 0.0F, 1.0F, "no Coulomb compensation at or below this speed"}, self.v_dead);
     v(ParamMeta{"v_full", "rad/s", 0.001F, 10.0F, "full Coulomb compensation at or above this speed"}, self.v_full);
     v(ParamMeta{"tau_max", "N m", 0.0F, 10.0F, "limit on the compensation torque"}, self.tau_max);
-    v(ParamMeta{"source", "", 0.0F, 2.0F, "velocity used: measured, reference or hybrid",
-                velocity_source_names.data(), static_cast<std::uint8_t>(velocity_source_names.size())},
+    v(ParamMeta{"source", "", 0.0F, 2.0F, "velocity used: measured, reference or hybrid", velocity_source_names.data(),
+                static_cast<std::uint8_t>(velocity_source_names.size())},
       self.source);
     v(ParamMeta{"error_window", "rad", 0.0F, 1.0F,
                 "measured-velocity Coulomb term fades out inside this position error (0: off)"},

@@ -11,8 +11,8 @@
 namespace phalanx::control {
 
 struct FrsBaseJointConfig {
-  VirtualPlantConfig abduction;  // f1 = q2 - q3 - 2 theta_abd_ref
-  VirtualPlantConfig flexion;    // f2 = q2 + q3 - 2 theta_flex_ref
+  VirtualPlantConfig abduction;       // f1 = q2 - q3 - 2 theta_abd_ref
+  VirtualPlantConfig flexion;         // f2 = q2 + q3 - 2 theta_flex_ref
   float nominal_inertia_2 = 2.0e-3F;  // In of motor 2, output side (kg m^2)
   float nominal_inertia_3 = 2.0e-3F;  // In of motor 3, output side (kg m^2)
 

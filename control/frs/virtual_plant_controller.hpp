@@ -34,9 +34,9 @@
 namespace phalanx::control {
 
 struct VirtualPlantConfig {
-  float w_velocity = 1.0F;   // w1: weight of fdot in e (dimensionless)
-  float w_position = 60.0F;  // w2: weight of f in e (rad/s); f decays at w2/w1
-  float gain = 60.0F;        // k: decay rate of e (1/s)
+  float w_velocity = 1.0F;    // w1: weight of fdot in e (dimensionless)
+  float w_position = 60.0F;   // w2: weight of f in e (rad/s); f decays at w2/w1
+  float gain = 60.0F;         // k: decay rate of e (1/s)
   float dob_cutoff = 240.0F;  // g: function-space DOB cut-off (rad/s)
 
   template <class Self, class V>

@@ -50,8 +50,7 @@ struct FingerGeometryConfig {
     v(ParamMeta{"proximal", "m", 0.001F, 0.5F, "proximal link length"}, self.proximal);
     v(ParamMeta{"medial", "m", 0.001F, 0.5F, "medial link length"}, self.medial);
     v(ParamMeta{"distal", "m", 0.001F, 0.5F, "distal link length (to the fingertip)"}, self.distal);
-    v(ParamMeta{"distal_coupling", "", 0.0F, 2.0F, "DIP angle per PIP angle (tendon coupling)"},
-      self.distal_coupling);
+    v(ParamMeta{"distal_coupling", "", 0.0F, 2.0F, "DIP angle per PIP angle (tendon coupling)"}, self.distal_coupling);
     v(ParamMeta{"motor1_ratio", "", 0.1F, 10.0F, "distal joint angle per motor-1 angle"}, self.motor1_ratio);
   }
 

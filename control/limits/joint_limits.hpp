@@ -11,14 +11,14 @@
 namespace phalanx::control {
 
 struct JointLimitsConfig {
-  float dist_min = 0.0F;          // 0 deg
-  float dist_max = 1.30899694F;   // 75 deg
-  float abd_min = -0.34906585F;   // -20 deg
-  float abd_max = 0.34906585F;    // +20 deg
-  float flex_min = 0.0F;          // 0 deg
-  float flex_max = 1.30899694F;   // 75 deg
-  float velocity_max = 6.3F;      // rad/s (~360 deg/s)
-  float torque_max = 2.5F;        // N m
+  float dist_min = 0.0F;         // 0 deg
+  float dist_max = 1.30899694F;  // 75 deg
+  float abd_min = -0.34906585F;  // -20 deg
+  float abd_max = 0.34906585F;   // +20 deg
+  float flex_min = 0.0F;         // 0 deg
+  float flex_max = 1.30899694F;  // 75 deg
+  float velocity_max = 6.3F;     // rad/s (~360 deg/s)
+  float torque_max = 2.5F;       // N m
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {

@@ -51,15 +51,14 @@
 namespace phalanx::control {
 
 struct DisturbanceObserverConfig {
-  float cutoff = 200.0F;         // g, rad/s
-  float nominal = 2.0e-3F;       // N: kg m^2 for a torque DOB, 1 for a virtual plant
+  float cutoff = 200.0F;          // g, rad/s
+  float nominal = 2.0e-3F;        // N: kg m^2 for a torque DOB, 1 for a virtual plant
   float sample_period = 1.0e-3F;  // ts, s
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"cutoff", "rad/s", 0.1F, 1.0e4F, "observer cut-off g of Q = g/(s+g)"}, self.cutoff);
-    v(ParamMeta{"nominal", "", 1.0e-6F, 100.0F, "nominal inertia N of N sdot = u - d (kg m^2, or 1)"},
-      self.nominal);
+    v(ParamMeta{"nominal", "", 1.0e-6F, 100.0F, "nominal inertia N of N sdot = u - d (kg m^2, or 1)"}, self.nominal);
     v(ParamMeta{"sample_period", "s", 1.0e-5F, 0.1F, "period of update()"}, self.sample_period);
   }
 

@@ -63,11 +63,12 @@ struct RangeChecker {
   }
   void operator()(const ParamMeta&, const bool&) {}
   template <typename E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   void operator()(const ParamMeta& m, const E& v) {
     if (!result.ok()) return;
     const auto i = static_cast<std::underlying_type_t<E>>(v);
-    if (i < 0 || static_cast<unsigned>(i) >= m.choice_count) result = Validation::fail(m.name, "not one of its choices");
+    if (i < 0 || static_cast<unsigned>(i) >= m.choice_count)
+      result = Validation::fail(m.name, "not one of its choices");
   }
   template <typename C>
   void group(std::string_view, const C& sub) {

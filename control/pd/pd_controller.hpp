@@ -42,9 +42,7 @@ class PdController {
     return Validation::pass();
   }
 
-  [[nodiscard]] T update(T q_ref, T qdot_ref, T q, T qdot) const {
-    return kp_ * (q_ref - q) + kd_ * (qdot_ref - qdot);
-  }
+  [[nodiscard]] T update(T q_ref, T qdot_ref, T q, T qdot) const { return kp_ * (q_ref - q) + kd_ * (qdot_ref - qdot); }
 
   [[nodiscard]] T kp() const { return kp_; }
   [[nodiscard]] T kd() const { return kd_; }

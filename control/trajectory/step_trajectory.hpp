@@ -16,9 +16,7 @@ class StepTrajectory {
     t0_ = t0;
   }
 
-  [[nodiscard]] TrajectorySample<T> sample(T t) const {
-    return TrajectorySample<T>{t0_ <= t ? p1_ : p0_, T(0), T(0)};
-  }
+  [[nodiscard]] TrajectorySample<T> sample(T t) const { return TrajectorySample<T>{t0_ <= t ? p1_ : p0_, T(0), T(0)}; }
 
  private:
   T p0_ = T(0);

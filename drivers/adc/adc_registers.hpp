@@ -7,35 +7,35 @@
 namespace phalanx::drivers::adc {
 
 struct AdcRegisters {
-  volatile std::uint32_t ISR;    // 0x00 (write 1 to clear)
-  volatile std::uint32_t IER;    // 0x04
-  volatile std::uint32_t CR;     // 0x08
-  volatile std::uint32_t CFGR;   // 0x0C
-  volatile std::uint32_t CFGR2;  // 0x10
-  volatile std::uint32_t SMPR1;  // 0x14 sample time, channels 0..9
-  volatile std::uint32_t SMPR2;  // 0x18 sample time, channels 10..18
-  std::uint32_t reserved0;       // 0x1C
-  volatile std::uint32_t TR1;    // 0x20
-  volatile std::uint32_t TR2;    // 0x24
-  volatile std::uint32_t TR3;    // 0x28
-  std::uint32_t reserved1;       // 0x2C
-  volatile std::uint32_t SQR1;   // 0x30
-  volatile std::uint32_t SQR2;   // 0x34
-  volatile std::uint32_t SQR3;   // 0x38
-  volatile std::uint32_t SQR4;   // 0x3C
-  volatile std::uint32_t DR;     // 0x40
-  std::uint32_t reserved2[2];    // 0x44, 0x48
-  volatile std::uint32_t JSQR;   // 0x4C injected sequence
-  std::uint32_t reserved3[4];    // 0x50..0x5C
-  volatile std::uint32_t OFR[4]; // 0x60..0x6C
-  std::uint32_t reserved4[4];    // 0x70..0x7C
-  volatile std::uint32_t JDR[4]; // 0x80..0x8C injected data
-  std::uint32_t reserved5[4];    // 0x90..0x9C
-  volatile std::uint32_t AWD2CR; // 0xA0
-  volatile std::uint32_t AWD3CR; // 0xA4
-  std::uint32_t reserved6[2];    // 0xA8, 0xAC
-  volatile std::uint32_t DIFSEL; // 0xB0
-  volatile std::uint32_t CALFACT;// 0xB4
+  volatile std::uint32_t ISR;      // 0x00 (write 1 to clear)
+  volatile std::uint32_t IER;      // 0x04
+  volatile std::uint32_t CR;       // 0x08
+  volatile std::uint32_t CFGR;     // 0x0C
+  volatile std::uint32_t CFGR2;    // 0x10
+  volatile std::uint32_t SMPR1;    // 0x14 sample time, channels 0..9
+  volatile std::uint32_t SMPR2;    // 0x18 sample time, channels 10..18
+  std::uint32_t reserved0;         // 0x1C
+  volatile std::uint32_t TR1;      // 0x20
+  volatile std::uint32_t TR2;      // 0x24
+  volatile std::uint32_t TR3;      // 0x28
+  std::uint32_t reserved1;         // 0x2C
+  volatile std::uint32_t SQR1;     // 0x30
+  volatile std::uint32_t SQR2;     // 0x34
+  volatile std::uint32_t SQR3;     // 0x38
+  volatile std::uint32_t SQR4;     // 0x3C
+  volatile std::uint32_t DR;       // 0x40
+  std::uint32_t reserved2[2];      // 0x44, 0x48
+  volatile std::uint32_t JSQR;     // 0x4C injected sequence
+  std::uint32_t reserved3[4];      // 0x50..0x5C
+  volatile std::uint32_t OFR[4];   // 0x60..0x6C
+  std::uint32_t reserved4[4];      // 0x70..0x7C
+  volatile std::uint32_t JDR[4];   // 0x80..0x8C injected data
+  std::uint32_t reserved5[4];      // 0x90..0x9C
+  volatile std::uint32_t AWD2CR;   // 0xA0
+  volatile std::uint32_t AWD3CR;   // 0xA4
+  std::uint32_t reserved6[2];      // 0xA8, 0xAC
+  volatile std::uint32_t DIFSEL;   // 0xB0
+  volatile std::uint32_t CALFACT;  // 0xB4
 };
 static_assert(offsetof(AdcRegisters, JSQR) == 0x4C);
 static_assert(offsetof(AdcRegisters, JDR) == 0x80);
@@ -81,10 +81,10 @@ inline constexpr std::uint32_t JAUTO = 1u << 25;
 }  // namespace cfgr
 
 namespace jsqr {
-inline constexpr std::uint32_t JL_Msk = 0x3u;     // sequence length - 1
-inline constexpr unsigned JEXTSEL_Pos = 2;        // 5 bits
+inline constexpr std::uint32_t JL_Msk = 0x3u;  // sequence length - 1
+inline constexpr unsigned JEXTSEL_Pos = 2;     // 5 bits
 inline constexpr std::uint32_t JEXTSEL_Msk = 0x1Fu << JEXTSEL_Pos;
-inline constexpr unsigned JEXTEN_Pos = 7;         // 2 bits: 00 software, 01 rising, 10 falling, 11 both
+inline constexpr unsigned JEXTEN_Pos = 7;  // 2 bits: 00 software, 01 rising, 10 falling, 11 both
 inline constexpr std::uint32_t JEXTEN_Msk = 0x3u << JEXTEN_Pos;
 [[nodiscard]] constexpr unsigned jsq_pos(unsigned rank) { return 9u + 6u * rank; }  // rank 0..3: 9, 15, 21, 27
 }  // namespace jsqr
@@ -115,7 +115,14 @@ inline constexpr std::uint8_t kChannelVrefint = 18;      // ADC1 only
 
 /// SMPR codes: sampling time in ADC clock cycles.
 enum class SampleTime : std::uint8_t {
-  c2_5 = 0, c6_5 = 1, c12_5 = 2, c24_5 = 3, c47_5 = 4, c92_5 = 5, c247_5 = 6, c640_5 = 7,
+  c2_5 = 0,
+  c6_5 = 1,
+  c12_5 = 2,
+  c24_5 = 3,
+  c47_5 = 4,
+  c92_5 = 5,
+  c247_5 = 6,
+  c640_5 = 7,
 };
 
 }  // namespace phalanx::drivers::adc

@@ -27,9 +27,9 @@ struct AdcChannel {
 
 struct InjectedAdcConfig {
   std::array<AdcChannel, 4> channels{};
-  std::uint8_t count = 1;           // 1..4
+  std::uint8_t count = 1;  // 1..4
   std::uint8_t trigger = jext::TIM1_TRGO2;
-  bool software_trigger = false;    // JEXTEN = 00: start each sequence with start()
+  bool software_trigger = false;                  // JEXTEN = 00: start each sequence with start()
   std::uint32_t regulator_wait_loops = 20 * 170;  // >= 20 us at 170 MHz (one loop >= 1 cycle)
   std::uint32_t timeout_loops = 1'000'000;
 };
@@ -83,8 +83,8 @@ class InjectedAdc {
 /// 30 / 130 degC with VREF+ = 3.0 V per the G474 datasheet). `vdda_mv` is the
 /// actual reference voltage. All values parameters, nothing read here.
 struct TemperatureCalibration {
-  std::uint16_t ts_cal1 = 1034;    // typical; read from 0x1FFF'75A8 on the target
-  std::uint16_t ts_cal2 = 1380;    // typical; read from 0x1FFF'75CA
+  std::uint16_t ts_cal1 = 1034;  // typical; read from 0x1FFF'75A8 on the target
+  std::uint16_t ts_cal2 = 1380;  // typical; read from 0x1FFF'75CA
   float cal1_temp_c = 30.0f;
   float cal2_temp_c = 130.0f;
   float cal_vdda_mv = 3000.0f;
@@ -95,8 +95,8 @@ inline constexpr std::uintptr_t kVrefintCalAddress = 0x1FFF'75AAu;
 
 [[nodiscard]] constexpr float temperature_c(std::uint16_t raw, float vdda_mv, const TemperatureCalibration& cal) {
   const float scaled = static_cast<float>(raw) * vdda_mv / cal.cal_vdda_mv;  // raw as if at VDDA = cal voltage
-  const float slope = (cal.cal2_temp_c - cal.cal1_temp_c) /
-                      (static_cast<float>(cal.ts_cal2) - static_cast<float>(cal.ts_cal1));
+  const float slope =
+      (cal.cal2_temp_c - cal.cal1_temp_c) / (static_cast<float>(cal.ts_cal2) - static_cast<float>(cal.ts_cal1));
   return cal.cal1_temp_c + (scaled - static_cast<float>(cal.ts_cal1)) * slope;
 }
 

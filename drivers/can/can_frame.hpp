@@ -17,13 +17,13 @@ struct CanFrame {
   static constexpr std::uint8_t kMaxClassicLen = 8;
   static constexpr std::uint8_t kMaxFdLen = 64;
 
-  std::uint32_t id = 0;        // 11-bit (extended == false) or 29-bit identifier
-  bool extended = false;       // 29-bit identifier
-  bool fd = false;             // CAN FD frame format (FDF)
-  bool brs = false;            // bit-rate switch in the data phase (FD only)
-  bool rtr = false;            // remote request (classic only)
-  std::uint8_t len = 0;        // payload bytes, see valid_len()
-  std::uint32_t timestamp = 0; // receive time stamp, driver units (FDCAN: bit times of TSCV)
+  std::uint32_t id = 0;         // 11-bit (extended == false) or 29-bit identifier
+  bool extended = false;        // 29-bit identifier
+  bool fd = false;              // CAN FD frame format (FDF)
+  bool brs = false;             // bit-rate switch in the data phase (FD only)
+  bool rtr = false;             // remote request (classic only)
+  std::uint8_t len = 0;         // payload bytes, see valid_len()
+  std::uint32_t timestamp = 0;  // receive time stamp, driver units (FDCAN: bit times of TSCV)
   std::array<std::uint8_t, kMaxFdLen> data{};
 };
 

@@ -30,11 +30,11 @@ enum class CanBusState : std::uint8_t {
 };
 
 struct CanErrorCounters {
-  std::uint8_t tec = 0;            // transmit error counter
-  std::uint8_t rec = 0;            // receive error counter (0..127; 128 = passive)
+  std::uint8_t tec = 0;  // transmit error counter
+  std::uint8_t rec = 0;  // receive error counter (0..127; 128 = passive)
   std::uint32_t bus_off_events = 0;
-  std::uint32_t rx_overruns = 0;   // frames lost because a receive queue was full
-  std::uint32_t tx_errors = 0;     // implementation defined (e.g. error-logging counter)
+  std::uint32_t rx_overruns = 0;  // frames lost because a receive queue was full
+  std::uint32_t tx_errors = 0;    // implementation defined (e.g. error-logging counter)
 };
 
 class CanInterface {

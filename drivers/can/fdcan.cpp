@@ -3,8 +3,7 @@
 namespace phalanx::drivers::fdcan {
 
 void write_tx_element(volatile std::uint32_t* dst, const CanFrame& f) {
-  std::uint32_t t0 = f.extended ? (element::XTD | (f.id & element::ID_Msk))
-                                : ((f.id & 0x7FFu) << element::STDID_Pos);
+  std::uint32_t t0 = f.extended ? (element::XTD | (f.id & element::ID_Msk)) : ((f.id & 0x7FFu) << element::STDID_Pos);
   if (f.rtr) t0 |= element::RTR;
   const std::uint8_t dlc = dlc_from_len(f.len);
   std::uint32_t t1 = static_cast<std::uint32_t>(dlc) << element::DLC_Pos;
@@ -70,8 +69,8 @@ FdcanInitResult Fdcan::init(const FdcanConfig& c) {
   regs_.CCCR = regs_.CCCR | cccr::CCE;
 
   // 2. Mode bits (ISO CAN FD, NISO = 0).
-  std::uint32_t cccr_val = regs_.CCCR & ~(cccr::FDOE | cccr::BRSE | cccr::DAR | cccr::NISO | cccr::TEST |
-                                          cccr::MON | cccr::ASM);
+  std::uint32_t cccr_val =
+      regs_.CCCR & ~(cccr::FDOE | cccr::BRSE | cccr::DAR | cccr::NISO | cccr::TEST | cccr::MON | cccr::ASM);
   if (c.fd) cccr_val |= cccr::FDOE;
   if (c.fd && c.brs) cccr_val |= cccr::BRSE;
   if (!c.auto_retransmission) cccr_val |= cccr::DAR;

@@ -34,8 +34,8 @@ struct FdcanConfig {
   std::uint32_t kernel_hz = kKernel170MHz;
   std::uint32_t nominal_bitrate = 1'000'000;
   std::uint32_t nominal_sample_point_permille = 800;
-  bool fd = false;                  // CAN FD frames allowed (CCCR.FDOE)
-  bool brs = false;                 // bit-rate switching allowed (CCCR.BRSE)
+  bool fd = false;   // CAN FD frames allowed (CCCR.FDOE)
+  bool brs = false;  // bit-rate switching allowed (CCCR.BRSE)
   std::uint32_t data_bitrate = 5'000'000;
   std::uint32_t data_sample_point_permille = 800;
   bool auto_retransmission = true;  // false: CCCR.DAR (one shot)

@@ -51,8 +51,7 @@ struct BitTiming {
 };
 
 [[nodiscard]] constexpr BitTiming compute_bit_timing(std::uint32_t kernel_hz, std::uint32_t bitrate,
-                                                     std::uint32_t sample_point_permille,
-                                                     const BitTimingLimits& lim) {
+                                                     std::uint32_t sample_point_permille, const BitTimingLimits& lim) {
   BitTiming t{};
   if (bitrate == 0 || kernel_hz == 0 || sample_point_permille >= 1000) return t;
   for (std::uint32_t brp = 1; brp <= lim.max_brp; ++brp) {
@@ -81,8 +80,8 @@ struct BitTiming {
 }
 
 [[nodiscard]] constexpr std::uint32_t nbtp_value(const BitTiming& t) {
-  return ((t.sjw - 1) << nbtp::NSJW_Pos) | ((t.brp - 1) << nbtp::NBRP_Pos) |
-         ((t.tseg1 - 1) << nbtp::NTSEG1_Pos) | ((t.tseg2 - 1) << nbtp::NTSEG2_Pos);
+  return ((t.sjw - 1) << nbtp::NSJW_Pos) | ((t.brp - 1) << nbtp::NBRP_Pos) | ((t.tseg1 - 1) << nbtp::NTSEG1_Pos) |
+         ((t.tseg2 - 1) << nbtp::NTSEG2_Pos);
 }
 
 [[nodiscard]] constexpr std::uint32_t dbtp_value(const BitTiming& t, bool tdc) {

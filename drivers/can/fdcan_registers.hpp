@@ -69,37 +69,37 @@ inline constexpr std::uintptr_t kSramCanBase = 0x4000'A400u;  // message RAM of 
 
 namespace cccr {
 inline constexpr std::uint32_t INIT = 1u << 0;
-inline constexpr std::uint32_t CCE = 1u << 1;   // configuration change enable
-inline constexpr std::uint32_t ASM = 1u << 2;   // restricted operation
+inline constexpr std::uint32_t CCE = 1u << 1;  // configuration change enable
+inline constexpr std::uint32_t ASM = 1u << 2;  // restricted operation
 inline constexpr std::uint32_t CSA = 1u << 3;
 inline constexpr std::uint32_t CSR = 1u << 4;
-inline constexpr std::uint32_t MON = 1u << 5;   // bus monitoring
-inline constexpr std::uint32_t DAR = 1u << 6;   // disable automatic retransmission
+inline constexpr std::uint32_t MON = 1u << 5;  // bus monitoring
+inline constexpr std::uint32_t DAR = 1u << 6;  // disable automatic retransmission
 inline constexpr std::uint32_t TEST = 1u << 7;
-inline constexpr std::uint32_t FDOE = 1u << 8;  // FD operation enable
-inline constexpr std::uint32_t BRSE = 1u << 9;  // bit-rate switching enable
-inline constexpr std::uint32_t PXHD = 1u << 12; // protocol exception handling disable
+inline constexpr std::uint32_t FDOE = 1u << 8;   // FD operation enable
+inline constexpr std::uint32_t BRSE = 1u << 9;   // bit-rate switching enable
+inline constexpr std::uint32_t PXHD = 1u << 12;  // protocol exception handling disable
 inline constexpr std::uint32_t EFBI = 1u << 13;
 inline constexpr std::uint32_t TXP = 1u << 14;
-inline constexpr std::uint32_t NISO = 1u << 15; // 1: Bosch non-ISO FD; we keep 0 (ISO 11898-1:2015)
+inline constexpr std::uint32_t NISO = 1u << 15;  // 1: Bosch non-ISO FD; we keep 0 (ISO 11898-1:2015)
 }  // namespace cccr
 
-namespace nbtp {  // fields hold value - 1
-inline constexpr unsigned NTSEG2_Pos = 0;   // 7 bits
-inline constexpr unsigned NTSEG1_Pos = 8;   // 8 bits
-inline constexpr unsigned NBRP_Pos = 16;    // 9 bits
-inline constexpr unsigned NSJW_Pos = 25;    // 7 bits
+namespace nbtp {                           // fields hold value - 1
+inline constexpr unsigned NTSEG2_Pos = 0;  // 7 bits
+inline constexpr unsigned NTSEG1_Pos = 8;  // 8 bits
+inline constexpr unsigned NBRP_Pos = 16;   // 9 bits
+inline constexpr unsigned NSJW_Pos = 25;   // 7 bits
 inline constexpr std::uint32_t NTSEG2_Msk = 0x7Fu << NTSEG2_Pos;
 inline constexpr std::uint32_t NTSEG1_Msk = 0xFFu << NTSEG1_Pos;
 inline constexpr std::uint32_t NBRP_Msk = 0x1FFu << NBRP_Pos;
 inline constexpr std::uint32_t NSJW_Msk = 0x7Fu << NSJW_Pos;
 }  // namespace nbtp
 
-namespace dbtp {  // fields hold value - 1
-inline constexpr unsigned DSJW_Pos = 0;     // 4 bits
-inline constexpr unsigned DTSEG2_Pos = 4;   // 4 bits
-inline constexpr unsigned DTSEG1_Pos = 8;   // 5 bits
-inline constexpr unsigned DBRP_Pos = 16;    // 5 bits
+namespace dbtp {                           // fields hold value - 1
+inline constexpr unsigned DSJW_Pos = 0;    // 4 bits
+inline constexpr unsigned DTSEG2_Pos = 4;  // 4 bits
+inline constexpr unsigned DTSEG1_Pos = 8;  // 5 bits
+inline constexpr unsigned DBRP_Pos = 16;   // 5 bits
 inline constexpr std::uint32_t DSJW_Msk = 0xFu << DSJW_Pos;
 inline constexpr std::uint32_t DTSEG2_Msk = 0xFu << DTSEG2_Pos;
 inline constexpr std::uint32_t DTSEG1_Msk = 0x1Fu << DTSEG1_Pos;
@@ -115,11 +115,11 @@ inline constexpr std::uint32_t TDCO_Msk = 0x7Fu << TDCO_Pos;
 }  // namespace tdcr
 
 namespace ecr {
-inline constexpr std::uint32_t TEC_Msk = 0xFFu;      // bits 7:0
-inline constexpr unsigned REC_Pos = 8;               // bits 14:8
+inline constexpr std::uint32_t TEC_Msk = 0xFFu;  // bits 7:0
+inline constexpr unsigned REC_Pos = 8;           // bits 14:8
 inline constexpr std::uint32_t REC_Msk = 0x7Fu << REC_Pos;
-inline constexpr std::uint32_t RP = 1u << 15;        // receive error passive
-inline constexpr unsigned CEL_Pos = 16;              // CAN error logging, bits 23:16
+inline constexpr std::uint32_t RP = 1u << 15;  // receive error passive
+inline constexpr unsigned CEL_Pos = 16;        // CAN error logging, bits 23:16
 inline constexpr std::uint32_t CEL_Msk = 0xFFu << CEL_Pos;
 }  // namespace ecr
 
@@ -133,7 +133,7 @@ inline constexpr std::uint32_t BO = 1u << 7;    // bus-off
 namespace ir {  // G4 bit positions (differ from the generic M_CAN!)
 inline constexpr std::uint32_t RF0N = 1u << 0;
 inline constexpr std::uint32_t RF0F = 1u << 1;
-inline constexpr std::uint32_t RF0L = 1u << 2;   // Rx FIFO 0 message lost
+inline constexpr std::uint32_t RF0L = 1u << 2;  // Rx FIFO 0 message lost
 inline constexpr std::uint32_t RF1N = 1u << 3;
 inline constexpr std::uint32_t RF1F = 1u << 4;
 inline constexpr std::uint32_t RF1L = 1u << 5;
@@ -141,7 +141,7 @@ inline constexpr std::uint32_t TC = 1u << 7;
 inline constexpr std::uint32_t TEFL = 1u << 12;
 inline constexpr std::uint32_t EP = 1u << 17;
 inline constexpr std::uint32_t EW = 1u << 18;
-inline constexpr std::uint32_t BO = 1u << 19;    // bus-off status changed
+inline constexpr std::uint32_t BO = 1u << 19;  // bus-off status changed
 inline constexpr std::uint32_t PEA = 1u << 21;
 inline constexpr std::uint32_t PED = 1u << 22;
 inline constexpr std::uint32_t ALL = 0x00FF'FFFFu;
@@ -173,18 +173,18 @@ inline constexpr std::uint32_t F1OM = 1u << 8;  // FIFO1 overwrite mode
 inline constexpr std::uint32_t F0OM = 1u << 9;  // FIFO0 overwrite mode
 inline constexpr unsigned LSS_Pos = 16;         // number of standard filters (0..28)
 inline constexpr std::uint32_t LSS_Msk = 0x1Fu << LSS_Pos;
-inline constexpr unsigned LSE_Pos = 24;         // number of extended filters (0..8)
+inline constexpr unsigned LSE_Pos = 24;  // number of extended filters (0..8)
 inline constexpr std::uint32_t LSE_Msk = 0xFu << LSE_Pos;
 }  // namespace rxgfc
 
-namespace rxfs {  // RXF0S / RXF1S
-inline constexpr std::uint32_t FFL_Msk = 0xFu;   // fill level (0..3)
-inline constexpr unsigned FGI_Pos = 8;           // get index
+namespace rxfs {                                // RXF0S / RXF1S
+inline constexpr std::uint32_t FFL_Msk = 0xFu;  // fill level (0..3)
+inline constexpr unsigned FGI_Pos = 8;          // get index
 inline constexpr std::uint32_t FGI_Msk = 0x3u << FGI_Pos;
-inline constexpr unsigned FPI_Pos = 16;          // put index
+inline constexpr unsigned FPI_Pos = 16;  // put index
 inline constexpr std::uint32_t FPI_Msk = 0x3u << FPI_Pos;
-inline constexpr std::uint32_t FF = 1u << 24;    // full
-inline constexpr std::uint32_t RFL = 1u << 25;   // message lost
+inline constexpr std::uint32_t FF = 1u << 24;   // full
+inline constexpr std::uint32_t RFL = 1u << 25;  // message lost
 }  // namespace rxfs
 
 namespace txbc {
@@ -195,7 +195,7 @@ namespace txfqs {
 inline constexpr std::uint32_t TFFL_Msk = 0x7u;  // free level
 inline constexpr unsigned TFGI_Pos = 8;
 inline constexpr std::uint32_t TFGI_Msk = 0x3u << TFGI_Pos;
-inline constexpr unsigned TFQPI_Pos = 16;        // put index
+inline constexpr unsigned TFQPI_Pos = 16;  // put index
 inline constexpr std::uint32_t TFQPI_Msk = 0x3u << TFQPI_Pos;
 inline constexpr std::uint32_t TFQF = 1u << 21;  // FIFO/queue full
 }  // namespace txfqs

@@ -17,8 +17,8 @@
 namespace phalanx::drivers::encoder {
 
 struct EncoderConfig {
-  bool counter_32bit = false;  // TIM2/TIM5
-  bool invert = false;         // count the other way (CC1P)
+  bool counter_32bit = false;     // TIM2/TIM5
+  bool invert = false;            // count the other way (CC1P)
   std::uint8_t input_filter = 3;  // ICxF, 0..15 (3: f_CK_INT, N = 8)
   VelocityConfig velocity{};
 };

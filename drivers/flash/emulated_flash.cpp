@@ -107,7 +107,8 @@ void EmulatedFlash::tear_erase(std::size_t page) {
   if (tear_.mode == TearMode::random) effect = static_cast<EraseEffect>(rng_() % 4U);
   auto first = cells_.begin() + static_cast<std::ptrdiff_t>(page * page_size_);
   switch (effect) {
-    case EraseEffect::untouched: break;
+    case EraseEffect::untouched:
+      break;
     case EraseEffect::complete:
       std::fill_n(first, page_size_, kErased);
       ++erase_counts_[page];

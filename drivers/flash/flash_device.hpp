@@ -29,12 +29,18 @@ enum class FlashStatus : std::uint8_t {
 
 [[nodiscard]] constexpr const char* to_string(FlashStatus s) {
   switch (s) {
-    case FlashStatus::ok: return "ok";
-    case FlashStatus::out_of_range: return "out_of_range";
-    case FlashStatus::misaligned: return "misaligned";
-    case FlashStatus::not_erased: return "not_erased";
-    case FlashStatus::power_lost: return "power_lost";
-    case FlashStatus::device_error: return "device_error";
+    case FlashStatus::ok:
+      return "ok";
+    case FlashStatus::out_of_range:
+      return "out_of_range";
+    case FlashStatus::misaligned:
+      return "misaligned";
+    case FlashStatus::not_erased:
+      return "not_erased";
+    case FlashStatus::power_lost:
+      return "power_lost";
+    case FlashStatus::device_error:
+      return "device_error";
   }
   return "?";
 }

@@ -38,8 +38,10 @@ class Stm32g4Flash final : public FlashDevice {
     dual_bank_ = (static_cast<std::uint32_t>(regs_.OPTR) & optr::DBANK) != 0;
     page_size_ = dual_bank_ ? 2048u : 4096u;
     const std::size_t physical_pages = dual_bank_ ? 256u : 128u;
-    if (first_page_ >= physical_pages) count_ = 0;
-    else if (count_ > physical_pages - first_page_) count_ = physical_pages - first_page_;
+    if (first_page_ >= physical_pages)
+      count_ = 0;
+    else if (count_ > physical_pages - first_page_)
+      count_ = physical_pages - first_page_;
   }
   Stm32g4Flash(const Stm32g4Flash&) = delete;
   Stm32g4Flash& operator=(const Stm32g4Flash&) = delete;
@@ -55,12 +57,14 @@ class Stm32g4Flash final : public FlashDevice {
     if (page >= count_) return FlashStatus::out_of_range;
     const std::size_t phys = first_page_ + page;
     std::uint32_t sel = 0;
-    if (dual_bank_ && phys >= 128) sel = cr::BKER | (static_cast<std::uint32_t>(phys - 128) << cr::PNB_Pos);
-    else sel = static_cast<std::uint32_t>(phys) << cr::PNB_Pos;
+    if (dual_bank_ && phys >= 128)
+      sel = cr::BKER | (static_cast<std::uint32_t>(phys - 128) << cr::PNB_Pos);
+    else
+      sel = static_cast<std::uint32_t>(phys) << cr::PNB_Pos;
     FlashStatus s = begin();
     if (s != FlashStatus::ok) return s;
-    const std::uint32_t base = static_cast<std::uint32_t>(regs_.CR) & ~(cr::PG | cr::PER | cr::PNB_Msk | cr::BKER |
-                                                                       cr::MER1 | cr::MER2 | cr::STRT);
+    const std::uint32_t base = static_cast<std::uint32_t>(regs_.CR) &
+                               ~(cr::PG | cr::PER | cr::PNB_Msk | cr::BKER | cr::MER1 | cr::MER2 | cr::STRT);
     regs_.CR = base | cr::PER | sel;
     regs_.CR = base | cr::PER | sel | cr::STRT;
     s = finish();

@@ -11,8 +11,8 @@ bool AdvancedTimerPwm::init(const PwmConfig& c) {
   max_duty_ = c.max_duty < 0.0f ? 0.0f : (c.max_duty > 1.0f ? 1.0f : c.max_duty);
   max_compare_ = arr_;
 
-  regs_.CR1 = 0;  // counter stopped while configuring
-  regs_.BDTR = 0; // MOE off first (no-op after reset)
+  regs_.CR1 = 0;   // counter stopped while configuring
+  regs_.BDTR = 0;  // MOE off first (no-op after reset)
   regs_.PSC = timing_.psc;
   regs_.ARR = arr_;
   regs_.RCR = 0;

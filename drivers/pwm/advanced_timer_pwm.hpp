@@ -33,12 +33,12 @@ struct PwmConfig {
   std::uint32_t deadtime_ns = 500;
   bool high_side_active_low = false;  // gate driver input polarity
   bool low_side_active_low = false;
-  bool break_input = false;           // BKIN pin: hardware safe state
+  bool break_input = false;  // BKIN pin: hardware safe state
   bool break_active_high = false;
-  std::uint8_t break_filter = 0;      // BDTR.BKF, 0..15
-  bool adc_trigger = true;            // TRGO2 = OC4REF at the counter peak
-  bool lock = true;                   // BDTR.LOCK = 1 after configuration
-  float max_duty = 0.97f;             // leaves the bootstrap capacitors time to recharge
+  std::uint8_t break_filter = 0;  // BDTR.BKF, 0..15
+  bool adc_trigger = true;        // TRGO2 = OC4REF at the counter peak
+  bool lock = true;               // BDTR.LOCK = 1 after configuration
+  float max_duty = 0.97f;         // leaves the bootstrap capacitors time to recharge
 };
 
 class AdvancedTimerPwm final : public PwmOutput {
@@ -104,9 +104,9 @@ class AdvancedTimerPwm final : public PwmOutput {
   std::uint32_t arr_ = 0;
   std::uint32_t max_compare_ = 0;
   float max_duty_ = 0.97f;
-  std::uint32_t bdtr_off_ = 0;   // BDTR with MOE = 0
-  std::uint32_t ccer_all_ = 0;   // all three pairs enabled
-  std::uint32_t ccer_pol_ = 0;   // polarity bits only
+  std::uint32_t bdtr_off_ = 0;  // BDTR with MOE = 0
+  std::uint32_t ccer_all_ = 0;  // all three pairs enabled
+  std::uint32_t ccer_pol_ = 0;  // polarity bits only
   bool enabled_ = false;
   bool six_step_ = false;
 };

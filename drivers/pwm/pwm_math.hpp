@@ -9,9 +9,9 @@ namespace phalanx::drivers::pwm {
 
 struct PwmTiming {
   bool ok = false;
-  std::uint32_t psc = 0;  // prescaler register value (divides by psc + 1)
-  std::uint32_t arr = 0;  // auto-reload: peak of the up/down count
-  std::uint32_t dtg = 0;  // BDTR.DTG encoding
+  std::uint32_t psc = 0;             // prescaler register value (divides by psc + 1)
+  std::uint32_t arr = 0;             // auto-reload: peak of the up/down count
+  std::uint32_t dtg = 0;             // BDTR.DTG encoding
   std::uint32_t deadtime_ticks = 0;  // dead time in timer clocks (t_DTS = t_CK_INT, CKD = 0)
 };
 
@@ -44,11 +44,11 @@ struct PwmTiming {
   if (pwm_hz == 0 || timer_clock_hz == 0) return t;
   const std::uint64_t counts = timer_clock_hz / (2ull * pwm_hz);  // (psc + 1) * arr
   if (counts < 2) return t;
-  const std::uint64_t div = (counts + 0xFFFFu - 1) / 0xFFFFu;     // smallest prescaler that fits
+  const std::uint64_t div = (counts + 0xFFFFu - 1) / 0xFFFFu;  // smallest prescaler that fits
   t.psc = static_cast<std::uint32_t>(div - 1);
   t.arr = static_cast<std::uint32_t>(counts / div);
-  const std::uint64_t ticks = (static_cast<std::uint64_t>(deadtime_ns) * timer_clock_hz + 999'999'999ull) /
-                              1'000'000'000ull;
+  const std::uint64_t ticks =
+      (static_cast<std::uint64_t>(deadtime_ns) * timer_clock_hz + 999'999'999ull) / 1'000'000'000ull;
   if (ticks > 1008) return t;
   t.deadtime_ticks = static_cast<std::uint32_t>(ticks);
   t.dtg = encode_deadtime(t.deadtime_ticks);

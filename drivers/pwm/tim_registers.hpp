@@ -102,14 +102,14 @@ inline constexpr std::uint32_t BG = 1u << 7;
 namespace ccmr {  // per channel pair: channel 1/3 in bits 0..7, 2/4 in bits 8..15, OCxM[3] in bit 16/24
 inline constexpr unsigned kCh2Shift = 8;
 inline constexpr std::uint32_t CCS_Msk = 0x3u;
-inline constexpr std::uint32_t CCS_InputTI = 0x1u;   // input, ICx mapped on TIx
-inline constexpr std::uint32_t OCPE = 1u << 3;       // output compare preload
+inline constexpr std::uint32_t CCS_InputTI = 0x1u;  // input, ICx mapped on TIx
+inline constexpr std::uint32_t OCPE = 1u << 3;      // output compare preload
 inline constexpr unsigned OCM_Pos = 4;
 inline constexpr std::uint32_t OCM_Msk = (0x7u << OCM_Pos) | (1u << 16);
 inline constexpr std::uint32_t OCM_ForceInactive = 0x4u << OCM_Pos;
 inline constexpr std::uint32_t OCM_Pwm1 = 0x6u << OCM_Pos;  // active while CNT < CCR
 inline constexpr std::uint32_t OCM_Pwm2 = 0x7u << OCM_Pos;  // active while CNT >= CCR
-inline constexpr unsigned ICF_Pos = 4;                       // input filter (input mode)
+inline constexpr unsigned ICF_Pos = 4;                      // input filter (input mode)
 inline constexpr std::uint32_t ICF_Msk = 0xFu << ICF_Pos;
 }  // namespace ccmr
 

@@ -35,11 +35,16 @@ inline constexpr std::uint8_t kModeCount = 5;
 
 [[nodiscard]] constexpr std::string_view to_string(Mode m) {
   switch (m) {
-    case Mode::boot: return "boot";
-    case Mode::idle: return "idle";
-    case Mode::run: return "run";
-    case Mode::identify: return "identify";
-    case Mode::fault: return "fault";
+    case Mode::boot:
+      return "boot";
+    case Mode::idle:
+      return "idle";
+    case Mode::run:
+      return "run";
+    case Mode::identify:
+      return "identify";
+    case Mode::fault:
+      return "fault";
   }
   return "?";
 }
@@ -66,20 +71,34 @@ enum class CommandError : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(CommandError e) {
   switch (e) {
-    case CommandError::ok: return "ok";
-    case CommandError::unknown_command: return "unknown_command";
-    case CommandError::unknown_mode: return "unknown_mode";
-    case CommandError::mode_not_commandable: return "mode_not_commandable";
-    case CommandError::not_ready: return "not_ready";
-    case CommandError::transition_not_allowed: return "transition_not_allowed";
-    case CommandError::fault_latched: return "fault_latched";
-    case CommandError::not_faulted: return "not_faulted";
-    case CommandError::bad_motor: return "bad_motor";
-    case CommandError::wrong_mode: return "wrong_mode";
-    case CommandError::reference_not_finite: return "reference_not_finite";
-    case CommandError::reference_out_of_range: return "reference_out_of_range";
-    case CommandError::reference_velocity_out_of_range: return "reference_velocity_out_of_range";
-    case CommandError::mailbox_full: return "mailbox_full";
+    case CommandError::ok:
+      return "ok";
+    case CommandError::unknown_command:
+      return "unknown_command";
+    case CommandError::unknown_mode:
+      return "unknown_mode";
+    case CommandError::mode_not_commandable:
+      return "mode_not_commandable";
+    case CommandError::not_ready:
+      return "not_ready";
+    case CommandError::transition_not_allowed:
+      return "transition_not_allowed";
+    case CommandError::fault_latched:
+      return "fault_latched";
+    case CommandError::not_faulted:
+      return "not_faulted";
+    case CommandError::bad_motor:
+      return "bad_motor";
+    case CommandError::wrong_mode:
+      return "wrong_mode";
+    case CommandError::reference_not_finite:
+      return "reference_not_finite";
+    case CommandError::reference_out_of_range:
+      return "reference_out_of_range";
+    case CommandError::reference_velocity_out_of_range:
+      return "reference_velocity_out_of_range";
+    case CommandError::mailbox_full:
+      return "mailbox_full";
   }
   return "?";
 }
@@ -102,18 +121,30 @@ enum class FaultReason : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(FaultReason r) {
   switch (r) {
-    case FaultReason::none: return "none";
-    case FaultReason::heartbeat_timeout: return "heartbeat_timeout";
-    case FaultReason::joint_limit: return "joint_limit";
-    case FaultReason::velocity_limit: return "velocity_limit";
-    case FaultReason::torque_limit: return "torque_limit";
-    case FaultReason::sensor_position_range: return "sensor_position_range";
-    case FaultReason::sensor_position_stuck: return "sensor_position_stuck";
-    case FaultReason::sensor_torque_range: return "sensor_torque_range";
-    case FaultReason::sensor_temperature_range: return "sensor_temperature_range";
-    case FaultReason::over_temperature: return "over_temperature";
-    case FaultReason::parameter_apply_failed: return "parameter_apply_failed";
-    case FaultReason::identification_failed: return "identification_failed";
+    case FaultReason::none:
+      return "none";
+    case FaultReason::heartbeat_timeout:
+      return "heartbeat_timeout";
+    case FaultReason::joint_limit:
+      return "joint_limit";
+    case FaultReason::velocity_limit:
+      return "velocity_limit";
+    case FaultReason::torque_limit:
+      return "torque_limit";
+    case FaultReason::sensor_position_range:
+      return "sensor_position_range";
+    case FaultReason::sensor_position_stuck:
+      return "sensor_position_stuck";
+    case FaultReason::sensor_torque_range:
+      return "sensor_torque_range";
+    case FaultReason::sensor_temperature_range:
+      return "sensor_temperature_range";
+    case FaultReason::over_temperature:
+      return "over_temperature";
+    case FaultReason::parameter_apply_failed:
+      return "parameter_apply_failed";
+    case FaultReason::identification_failed:
+      return "identification_failed";
   }
   return "?";
 }
@@ -122,8 +153,8 @@ enum class FaultReason : std::uint8_t {
 /// submits it. Plain data; the factories fill what each kind uses.
 struct Command {
   CommandKind kind = CommandKind::heartbeat;
-  Mode mode = Mode::idle;    // set_mode
-  std::uint8_t motor = 0;    // set_mode(identify): motor 0, 1, 2 (q1, q2, q3)
+  Mode mode = Mode::idle;                   // set_mode
+  std::uint8_t motor = 0;                   // set_mode(identify): motor 0, 1, 2 (q1, q2, q3)
   float theta[3] = {0.0F, 0.0F, 0.0F};      // set_reference: joint angles (dist, abd, flex), rad
   float theta_dot[3] = {0.0F, 0.0F, 0.0F};  // set_reference: joint velocities, rad/s
 

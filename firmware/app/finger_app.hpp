@@ -57,8 +57,8 @@ inline constexpr std::size_t kMailboxCapacity = 8;
 /// server packs it into TPDOs, the host simulation prints it).
 template <typename Scalar>
 struct Telemetry {
-  std::uint32_t cycle = 0;      // control steps since start
-  std::uint32_t time_us = 0;    // Io::now_us() at the step
+  std::uint32_t cycle = 0;    // control steps since start
+  std::uint32_t time_us = 0;  // Io::now_us() at the step
   Mode mode = Mode::boot;
   FaultReason fault = FaultReason::none;
   IdPhase id_phase = IdPhase::inactive;
@@ -85,7 +85,7 @@ struct Status {
 };
 
 template <typename Scalar, class Io>
-  requires FingerIo<Io, Scalar>
+requires FingerIo<Io, Scalar>
 class FingerApp {
  public:
   using Vec3 = control::Vec3<Scalar>;
@@ -109,7 +109,8 @@ class FingerApp {
       return;
     }
     if (count == last_sample_count_) ++status_.stale_samples;
-    if (count - last_sample_count_ > 1U && status_.cycles > 0U) status_.samples_missed += count - last_sample_count_ - 1U;
+    if (count - last_sample_count_ > 1U && status_.cycles > 0U)
+      status_.samples_missed += count - last_sample_count_ - 1U;
     last_sample_count_ = count;
     ++status_.cycles;
 
@@ -251,11 +252,15 @@ class FingerApp {
 
   static constexpr bool transition_allowed(Mode from, Mode to) {
     switch (from) {
-      case Mode::idle: return to == Mode::idle || to == Mode::run || to == Mode::identify;
-      case Mode::run: return to == Mode::idle || to == Mode::run;
-      case Mode::identify: return to == Mode::idle;
+      case Mode::idle:
+        return to == Mode::idle || to == Mode::run || to == Mode::identify;
+      case Mode::run:
+        return to == Mode::idle || to == Mode::run;
+      case Mode::identify:
+        return to == Mode::idle;
       case Mode::boot:
-      case Mode::fault: return false;
+      case Mode::fault:
+        return false;
     }
     return false;
   }

@@ -31,34 +31,32 @@ inline constexpr std::uint16_t kFirmwareParamsSchema = 1;
 /// Limits themselves (joint range, velocity_max, torque_max) are those of
 /// controller.limits; these are the tolerances and timings around them.
 struct SafetyConfig {
-  float heartbeat_timeout = 0.020F;       // s without an accepted command (run, identify) -> safe state
-  float debounce_time = 0.002F;           // s a limit / range violation must persist before the fault
-  float joint_range_tolerance = 0.0524F;  // rad (3 deg) beyond the joint range -> joint_limit
-  float velocity_tolerance = 1.25F;       // factor on limits.velocity_max (joint velocities) -> velocity_limit
-  float torque_tolerance = 1.2F;          // factor on limits.torque_max (measured joint torque) -> torque_limit
+  float heartbeat_timeout = 0.020F;           // s without an accepted command (run, identify) -> safe state
+  float debounce_time = 0.002F;               // s a limit / range violation must persist before the fault
+  float joint_range_tolerance = 0.0524F;      // rad (3 deg) beyond the joint range -> joint_limit
+  float velocity_tolerance = 1.25F;           // factor on limits.velocity_max (joint velocities) -> velocity_limit
+  float torque_tolerance = 1.2F;              // factor on limits.torque_max (measured joint torque) -> torque_limit
   float position_plausible_margin = 0.5236F;  // rad (30 deg) beyond the joint range -> sensor_position_range
-  float torque_sensor_range = 10.0F;      // N m, |reading| above -> sensor_torque_range
-  float stuck_effort = 0.5F;              // |duty| at or above which a motor must move
-  float stuck_motion = 2.0e-4F;           // rad: less motion than this counts as "not moving"
-  float stuck_time = 0.05F;               // s of high effort without motion -> sensor_position_stuck
-  float stuck_load_fraction = 0.5F;       // ... unless the torque sensors carry this share of the commanded torque
-  float temperature_max = 85.0F;          // degC, any motor above -> over_temperature
-  float temperature_sensor_min = -40.0F;  // degC, plausible reading range of the temperature sensors
-  float temperature_sensor_max = 150.0F;  // degC
+  float torque_sensor_range = 10.0F;          // N m, |reading| above -> sensor_torque_range
+  float stuck_effort = 0.5F;                  // |duty| at or above which a motor must move
+  float stuck_motion = 2.0e-4F;               // rad: less motion than this counts as "not moving"
+  float stuck_time = 0.05F;                   // s of high effort without motion -> sensor_position_stuck
+  float stuck_load_fraction = 0.5F;           // ... unless the torque sensors carry this share of the commanded torque
+  float temperature_max = 85.0F;              // degC, any motor above -> over_temperature
+  float temperature_sensor_min = -40.0F;      // degC, plausible reading range of the temperature sensors
+  float temperature_sensor_max = 150.0F;      // degC
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {
     using control::ParamMeta;
     v(ParamMeta{"heartbeat_timeout", "s", 0.001F, 1.0F, "command/heartbeat timeout of run and identify"},
       self.heartbeat_timeout);
-    v(ParamMeta{"debounce_time", "s", 0.0F, 0.1F, "persistence of a violation before it faults"},
-      self.debounce_time);
+    v(ParamMeta{"debounce_time", "s", 0.0F, 0.1F, "persistence of a violation before it faults"}, self.debounce_time);
     v(ParamMeta{"joint_range_tolerance", "rad", 0.0F, 0.5F, "allowed excursion beyond the joint range"},
       self.joint_range_tolerance);
     v(ParamMeta{"velocity_tolerance", "", 1.0F, 4.0F, "factor on velocity_max before velocity_limit"},
       self.velocity_tolerance);
-    v(ParamMeta{"torque_tolerance", "", 1.0F, 4.0F, "factor on torque_max before torque_limit"},
-      self.torque_tolerance);
+    v(ParamMeta{"torque_tolerance", "", 1.0F, 4.0F, "factor on torque_max before torque_limit"}, self.torque_tolerance);
     v(ParamMeta{"position_plausible_margin", "rad", 0.0F, 3.2F, "beyond the joint range: position sensor fault"},
       self.position_plausible_margin);
     v(ParamMeta{"torque_sensor_range", "N m", 0.1F, 50.0F, "plausible range of the joint torque sensors"},
@@ -67,7 +65,8 @@ struct SafetyConfig {
     v(ParamMeta{"stuck_motion", "rad", 0.0F, 0.1F, "motion below this counts as stuck"}, self.stuck_motion);
     v(ParamMeta{"stuck_time", "s", 0.001F, 5.0F, "high effort without motion for this long: stuck sensor"},
       self.stuck_time);
-    v(ParamMeta{"stuck_load_fraction", "", 0.0F, 1.0F, "torque-sensor share of the commanded torque that explains a stall"},
+    v(ParamMeta{"stuck_load_fraction", "", 0.0F, 1.0F,
+                "torque-sensor share of the commanded torque that explains a stall"},
       self.stuck_load_fraction);
     v(ParamMeta{"temperature_max", "degC", 20.0F, 150.0F, "over-temperature threshold"}, self.temperature_max);
     v(ParamMeta{"temperature_sensor_min", "degC", -60.0F, 50.0F, "lowest plausible temperature reading"},
@@ -133,8 +132,8 @@ struct FirmwareParams {
     }
     // Every run (ramp, settle, N logged samples) must fit into the window
     // in which the 100 % level crosses the usable workspace.
-    const float run_time = identify.accel_time + identify.settle_time +
-                           identify.samples_per_run * identify.log_decimation / loop.rate_hz;
+    const float run_time =
+        identify.accel_time + identify.settle_time + identify.samples_per_run * identify.log_decimation / loop.rate_hz;
     if (!(run_time <= identify.window_time)) {
       return Validation::fail("window_time", "accel_time + settle_time + N decimation / rate exceeds window_time");
     }

@@ -25,7 +25,7 @@ namespace phalanx::firmware {
 
 template <typename Scalar>
 struct RawSensors {
-  control::FingerMeasurement<Scalar> m;                                // q, qdot (motor), tau_joint
+  control::FingerMeasurement<Scalar> m;                               // q, qdot (motor), tau_joint
   control::Vec3<Scalar> temperature = control::Vec3<Scalar>::Zero();  // motor temperatures, degC
 };
 

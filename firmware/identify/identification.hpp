@@ -66,17 +66,28 @@ enum class IdPhase : std::uint8_t {
 
 [[nodiscard]] constexpr const char* to_string(IdPhase p) {
   switch (p) {
-    case IdPhase::inactive: return "inactive";
-    case IdPhase::settle: return "settle";
-    case IdPhase::search_negative: return "search_negative";
-    case IdPhase::search_positive: return "search_positive";
-    case IdPhase::reposition: return "reposition";
-    case IdPhase::accelerate: return "accelerate";
-    case IdPhase::steady: return "steady";
-    case IdPhase::log: return "log";
-    case IdPhase::decelerate: return "decelerate";
-    case IdPhase::done: return "done";
-    case IdPhase::failed: return "failed";
+    case IdPhase::inactive:
+      return "inactive";
+    case IdPhase::settle:
+      return "settle";
+    case IdPhase::search_negative:
+      return "search_negative";
+    case IdPhase::search_positive:
+      return "search_positive";
+    case IdPhase::reposition:
+      return "reposition";
+    case IdPhase::accelerate:
+      return "accelerate";
+    case IdPhase::steady:
+      return "steady";
+    case IdPhase::log:
+      return "log";
+    case IdPhase::decelerate:
+      return "decelerate";
+    case IdPhase::done:
+      return "done";
+    case IdPhase::failed:
+      return "failed";
   }
   return "?";
 }
@@ -91,11 +102,16 @@ enum class IdError : std::uint8_t {
 
 [[nodiscard]] constexpr const char* to_string(IdError e) {
   switch (e) {
-    case IdError::none: return "none";
-    case IdError::limit_not_found: return "limit_not_found";
-    case IdError::workspace_too_small: return "workspace_too_small";
-    case IdError::run_overran: return "run_overran";
-    case IdError::aborted: return "aborted";
+    case IdError::none:
+      return "none";
+    case IdError::limit_not_found:
+      return "limit_not_found";
+    case IdError::workspace_too_small:
+      return "workspace_too_small";
+    case IdError::run_overran:
+      return "run_overran";
+    case IdError::aborted:
+      return "aborted";
   }
   return "?";
 }
@@ -142,7 +158,7 @@ class IdentificationLog {
   [[nodiscard]] std::uint8_t motor() const { return motor_; }
   [[nodiscard]] float q_min() const { return q_min_; }  // rad, the stops found
   [[nodiscard]] float q_max() const { return q_max_; }
-  [[nodiscard]] float v100() const { return v100_; }    // rad/s, the 100 % level
+  [[nodiscard]] float v100() const { return v100_; }                    // rad/s, the 100 % level
   [[nodiscard]] float sample_period() const { return sample_period_; }  // s between logged samples
   [[nodiscard]] std::size_t samples_per_run() const { return samples_per_run_; }
 
@@ -329,9 +345,8 @@ class Identification {
     }
 
     Vec3 duty = hold_all(m);
-    duty(motor_) = velocity_pd(q, v, phase_ == IdPhase::search_negative || phase_ == IdPhase::search_positive
-                                         ? p_.search_duty
-                                         : p_.duty_max);
+    duty(motor_) = velocity_pd(
+        q, v, phase_ == IdPhase::search_negative || phase_ == IdPhase::search_positive ? p_.search_duty : p_.duty_max);
     if (phase_ == IdPhase::log) {
       if (decim_ == 0U) {
         (void)log_.push(run_, static_cast<float>(v), static_cast<float>(duty(motor_)));

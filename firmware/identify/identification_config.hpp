@@ -17,29 +17,29 @@ inline constexpr std::size_t kIdMaxSamplesPerRun = kIdLogCapacity / kIdRuns;
 
 struct IdentificationConfig {
   // Limit search (in place of the person pushing the motor to its stops).
-  float search_velocity = 0.5F;   // rad/s, slow drive towards each stop (also used to reposition)
-  float search_pwm_max = 0.35F;   // duty limit while searching (must stay below safety.stuck_effort)
-  float search_timeout = 10.0F;   // s, per direction
-  float stall_velocity = 0.05F;   // rad/s: below this the motor counts as stalled
-  float stall_time = 0.1F;        // s the motor must stay stalled (and must have moved before)
+  float search_velocity = 0.5F;  // rad/s, slow drive towards each stop (also used to reposition)
+  float search_pwm_max = 0.35F;  // duty limit while searching (must stay below safety.stuck_effort)
+  float search_timeout = 10.0F;  // s, per direction
+  float stall_velocity = 0.05F;  // rad/s: below this the motor counts as stalled
+  float stall_time = 0.1F;       // s the motor must stay stalled (and must have moved before)
   // Velocity levels.
-  float margin = 0.05235988F;     // rad (3 deg) kept free at each end of the workspace
-  float window_time = 0.5F;       // s: the 100 % level crosses the usable workspace in this time
-  float velocity_cap = 3.0F;      // rad/s, the 100 % level never exceeds this (nor limits.velocity_max)
-  float accel_time = 0.05F;       // s, velocity ramp up (and down) of each run
-  float settle_time = 0.2F;       // s at the level before logging starts (also after repositioning)
-  float samples_per_run = 125.0F; // N, an integer, the same for every level and direction
-  float log_decimation = 1.0F;    // log every k-th cycle (an integer): spreads N over a longer time at high rates
-  float pwm_max = 0.8F;           // duty limit of every motor during the runs
+  float margin = 0.05235988F;      // rad (3 deg) kept free at each end of the workspace
+  float window_time = 0.5F;        // s: the 100 % level crosses the usable workspace in this time
+  float velocity_cap = 3.0F;       // rad/s, the 100 % level never exceeds this (nor limits.velocity_max)
+  float accel_time = 0.05F;        // s, velocity ramp up (and down) of each run
+  float settle_time = 0.2F;        // s at the level before logging starts (also after repositioning)
+  float samples_per_run = 125.0F;  // N, an integer, the same for every level and direction
+  float log_decimation = 1.0F;     // log every k-th cycle (an integer): spreads N over a longer time at high rates
+  float pwm_max = 0.8F;            // duty limit of every motor during the runs
   // Velocity-level PD of the selected motor: tau = kp (q_ramp - q) + kd (v_ref - v),
   // q_ramp the integral of v_ref (P on the integrated velocity error, D on the
   // velocity error: zero steady-state velocity error against friction).
-  float velocity_kp = 20.0F;      // N m/rad
-  float velocity_kd = 0.4F;       // N m s/rad
-  float max_ramp_error = 0.2F;    // rad, |q_ramp - q| is clamped to this (anti-windup, bounded stall push)
+  float velocity_kp = 20.0F;    // N m/rad
+  float velocity_kd = 0.4F;     // N m s/rad
+  float max_ramp_error = 0.2F;  // rad, |q_ramp - q| is clamped to this (anti-windup, bounded stall push)
   // Position hold of the other two motors.
-  float hold_kp = 20.0F;          // N m/rad
-  float hold_kd = 0.4F;           // N m s/rad
+  float hold_kp = 20.0F;  // N m/rad
+  float hold_kd = 0.4F;   // N m s/rad
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {
@@ -61,15 +61,13 @@ struct IdentificationConfig {
     v(ParamMeta{"samples_per_run", "", 1.0F, static_cast<float>(kIdMaxSamplesPerRun),
                 "logged samples per level and direction (an integer)"},
       self.samples_per_run);
-    v(ParamMeta{"log_decimation", "", 1.0F, 100.0F, "log every k-th control cycle (an integer)"},
-      self.log_decimation);
+    v(ParamMeta{"log_decimation", "", 1.0F, 100.0F, "log every k-th control cycle (an integer)"}, self.log_decimation);
     v(ParamMeta{"pwm_max", "", 0.01F, 1.0F, "duty limit during the runs"}, self.pwm_max);
     v(ParamMeta{"velocity_kp", "N m/rad", 0.0F, 1000.0F, "velocity-level PD: gain on the integrated velocity error"},
       self.velocity_kp);
     v(ParamMeta{"velocity_kd", "N m s/rad", 0.0F, 100.0F, "velocity-level PD: gain on the velocity error"},
       self.velocity_kd);
-    v(ParamMeta{"max_ramp_error", "rad", 0.001F, 1.0F, "clamp of the integrated velocity error"},
-      self.max_ramp_error);
+    v(ParamMeta{"max_ramp_error", "rad", 0.001F, 1.0F, "clamp of the integrated velocity error"}, self.max_ramp_error);
     v(ParamMeta{"hold_kp", "N m/rad", 0.0F, 1000.0F, "position hold of the other motors: stiffness"}, self.hold_kp);
     v(ParamMeta{"hold_kd", "N m s/rad", 0.0F, 100.0F, "position hold of the other motors: damping"}, self.hold_kd);
   }
@@ -81,9 +79,7 @@ struct IdentificationConfig {
     return control::Validation::pass();
   }
 
-  [[nodiscard]] static constexpr bool is_integer(float x) {
-    return static_cast<float>(static_cast<long>(x)) == x;
-  }
+  [[nodiscard]] static constexpr bool is_integer(float x) { return static_cast<float>(static_cast<long>(x)) == x; }
 };
 
 }  // namespace phalanx::firmware

@@ -54,13 +54,20 @@ enum class ParamError : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(ParamError e) {
   switch (e) {
-    case ParamError::ok: return "ok";
-    case ParamError::bad_magic: return "bad_magic";
-    case ParamError::wrong_schema: return "wrong_schema";
-    case ParamError::bad_length: return "bad_length";
-    case ParamError::bad_crc: return "bad_crc";
-    case ParamError::out_of_range: return "out_of_range";
-    case ParamError::invalid: return "invalid";
+    case ParamError::ok:
+      return "ok";
+    case ParamError::bad_magic:
+      return "bad_magic";
+    case ParamError::wrong_schema:
+      return "wrong_schema";
+    case ParamError::bad_length:
+      return "bad_length";
+    case ParamError::bad_crc:
+      return "bad_crc";
+    case ParamError::out_of_range:
+      return "out_of_range";
+    case ParamError::invalid:
+      return "invalid";
   }
   return "?";
 }
@@ -120,10 +127,8 @@ struct SizeCounter {
   constexpr void operator()(const ParamMeta&, const float&) { bytes += 4; }
   constexpr void operator()(const ParamMeta&, const bool&) { bytes += 1; }
   template <typename E>
-    requires std::is_enum_v<E>
-  constexpr void operator()(const ParamMeta&, const E&) {
-    bytes += 1;
-  }
+  requires std::is_enum_v<E>
+  constexpr void operator()(const ParamMeta&, const E&) { bytes += 1; }
   template <typename C>
   constexpr void group(std::string_view, const C& sub) {
     C::visit_params(sub, *this);
@@ -146,7 +151,7 @@ struct Writer {
   }
   void operator()(const ParamMeta&, const bool& v) { *p++ = v ? 1U : 0U; }
   template <typename E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   void operator()(const ParamMeta&, const E& v) {
     *p++ = static_cast<std::uint8_t>(static_cast<std::underlying_type_t<E>>(v));
   }
@@ -177,11 +182,12 @@ struct Reader {
     v = raw != 0U;
   }
   template <typename E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   void operator()(const ParamMeta& m, E& v) {
     const std::uint8_t raw = *p++;
     if (raw >= m.choice_count) {
-      if (result.ok()) result = ParamResult::fail(ParamError::out_of_range, m.name, "not one of its choices", group_name);
+      if (result.ok())
+        result = ParamResult::fail(ParamError::out_of_range, m.name, "not one of its choices", group_name);
       return;
     }
     v = static_cast<E>(static_cast<std::underlying_type_t<E>>(raw));
@@ -213,7 +219,7 @@ struct RangeCheck {
   }
   void operator()(const ParamMeta&, const bool&) {}  // a bool in memory is always 0 or 1
   template <typename E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   void operator()(const ParamMeta& m, const E& v) {
     if (!result.ok()) return;
     const auto i = static_cast<std::underlying_type_t<E>>(v);
@@ -235,12 +241,11 @@ struct RangeCheck {
 
 /// A Config the image code can size at compile time.
 template <typename Config>
-concept SerialisableConfig =
-    std::is_default_constructible_v<Config> && std::is_copy_assignable_v<Config> &&
+concept SerialisableConfig = std::is_default_constructible_v<Config> && std::is_copy_assignable_v<Config> &&
     requires(const Config& c) {
-      { c.validate() } -> std::convertible_to<Validation>;
-      typename std::integral_constant<std::size_t, detail::compute_payload_size<Config>()>;
-    };
+  { c.validate() } -> std::convertible_to<Validation>;
+  typename std::integral_constant<std::size_t, detail::compute_payload_size<Config>()>;
+};
 
 /// Payload bytes of a Config (compile-time).
 template <typename Config>
@@ -317,9 +322,10 @@ void serialize(const Config& cfg, std::uint16_t schema_version, std::uint32_t se
 /// `header` (if given) the decoded header; on failure `out` is untouched
 /// (`header` is filled whenever the header itself passed its CRC).
 template <typename Config>
-[[nodiscard]] ParamResult deserialize(std::span<const std::uint8_t> image, std::uint16_t expected_schema,
-                                      Config& out, ImageHeader* header = nullptr) {
-  if (image.size() < kImageHeaderSize) return ParamResult::fail(ParamError::bad_length, "header", "buffer shorter than a header");
+[[nodiscard]] ParamResult deserialize(std::span<const std::uint8_t> image, std::uint16_t expected_schema, Config& out,
+                                      ImageHeader* header = nullptr) {
+  if (image.size() < kImageHeaderSize)
+    return ParamResult::fail(ParamError::bad_length, "header", "buffer shorter than a header");
   ImageHeader h{};
   if (const ParamResult r = decode_header(image.data(), h); !r.ok()) return r;
   if (header != nullptr) *header = h;

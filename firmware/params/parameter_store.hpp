@@ -70,9 +70,9 @@ enum class SlotState : std::uint8_t {
 
 struct SlotReport {
   SlotState state = SlotState::empty;
-  ParamResult image{};                       // reason when rejected (or uncommitted with a readable header)
-  FlashStatus flash = FlashStatus::ok;       // reason when read_error
-  bool header_intact = false;                // magic, format and header CRC passed: sequence is meaningful
+  ParamResult image{};                  // reason when rejected (or uncommitted with a readable header)
+  FlashStatus flash = FlashStatus::ok;  // reason when read_error
+  bool header_intact = false;           // magic, format and header CRC passed: sequence is meaningful
   std::uint32_t sequence = 0;
 };
 
@@ -89,12 +89,18 @@ enum class StoreError : std::uint8_t {
 
 [[nodiscard]] constexpr std::string_view to_string(StoreError e) {
   switch (e) {
-    case StoreError::ok: return "ok";
-    case StoreError::not_booted: return "not_booted";
-    case StoreError::bad_layout: return "bad_layout";
-    case StoreError::invalid_config: return "invalid_config";
-    case StoreError::flash_error: return "flash_error";
-    case StoreError::verify_failed: return "verify_failed";
+    case StoreError::ok:
+      return "ok";
+    case StoreError::not_booted:
+      return "not_booted";
+    case StoreError::bad_layout:
+      return "bad_layout";
+    case StoreError::invalid_config:
+      return "invalid_config";
+    case StoreError::flash_error:
+      return "flash_error";
+    case StoreError::verify_failed:
+      return "verify_failed";
   }
   return "?";
 }
@@ -113,8 +119,8 @@ struct BootReport {
 
 struct [[nodiscard]] StoreResult {
   StoreError error = StoreError::ok;
-  Slot slot = Slot::none;       // the slot written (or attempted)
-  std::uint32_t sequence = 0;   // its sequence number
+  Slot slot = Slot::none;      // the slot written (or attempted)
+  std::uint32_t sequence = 0;  // its sequence number
   FlashStatus flash = FlashStatus::ok;
   ParamResult param{};
   [[nodiscard]] constexpr bool ok() const { return error == StoreError::ok; }
@@ -131,9 +137,9 @@ class ParameterStore {
   static constexpr std::size_t kPayloadSize = payload_size_v<Config>;
   static constexpr std::size_t kImageSize = image_size_v<Config>;
   /// Bytes of a slot in use: header, commit record, payload padded to 8.
-  static constexpr std::size_t kSlotBytes =
-      kSlotPayloadOffset +
-      (kPayloadSize + FlashDevice::kProgramUnit - 1U) / FlashDevice::kProgramUnit * FlashDevice::kProgramUnit;
+  static constexpr std::size_t kSlotBytes = kSlotPayloadOffset + (kPayloadSize + FlashDevice::kProgramUnit - 1U) /
+                                                                     FlashDevice::kProgramUnit *
+                                                                     FlashDevice::kProgramUnit;
 
   ParameterStore(FlashDevice& flash, SlotLayout layout, std::uint16_t schema_version)
       : flash_(flash), layout_(layout), schema_(schema_version) {}

@@ -504,14 +504,19 @@ std::string stiffness_vs_stiction(const ExplainContext& ctx, Direction d, double
 }
 
 /// PD's static error estimate c_j / kp per motor and in joint space, vs the measured one.
-std::string pd_static_error(const ExplainContext& ctx, Direction d, double bw, double measured_sse_deg) {
+std::string pd_static_error(const ExplainContext& ctx, Direction d, double bw, double measured_sse_deg,
+                            double amp_deg = 5.0) {
   if (!known(ctx.nominal_inertia) || !known(ctx.motor2.c) || !known(ctx.motor3.c)) return "";
   const double kp = pd_kp(ctx, bw);
   const auto [dq2, dq3] = motor_steps(d, 1.0);
   // A motor that moves stops where kp e falls below its friction: e ~ c/kp
   // (c..tau_s); the joint error is J e with abd = (e2 - e3)/2, flex = (e2 + e3)/2.
-  const double e2 = std::abs(dq2) > 1e-12 ? ctx.motor2.c / kp : 0.0;
-  const double e3 = std::abs(dq3) > 1e-12 ? ctx.motor3.c / kp : 0.0;
+  // A motor whose kp dq stays below its breakaway does not move at all (e = dq).
+  const auto [m2, m3] = motor_steps(d, 1.0);
+  (void)m2;
+  (void)m3;
+  const double e2 = std::abs(dq2) < 1e-12 ? 0.0 : std::min(ctx.motor2.c / kp, std::abs(dq2) * amp_deg);
+  const double e3 = std::abs(dq3) < 1e-12 ? 0.0 : std::min(ctx.motor3.c / kp, std::abs(dq3) * amp_deg);
   const double s2 = dq2 >= 0 ? 1.0 : -1.0;
   const double s3 = dq3 >= 0 ? 1.0 : -1.0;
   const double joint = 0.5 * std::hypot(s2 * e2 - s3 * e3, s2 * e2 + s3 * e3);
@@ -889,7 +894,7 @@ std::vector<std::string> sweep_analysis(const ExplainContext& ctx) {
       const double amp = rs[0]->spec.amplitude_deg;
       s += stiffness_vs_stiction(ctx, d, amp, bw);
       if (pd != nullptr) {
-        const std::string pse = pd_static_error(ctx, d, bw, pd->metrics.steady_state_error_deg);
+        const std::string pse = pd_static_error(ctx, d, bw, pd->metrics.steady_state_error_deg, amp);
         if (!pse.empty()) s += "; " + pse;
         if (pd->metrics.cross_axis_peak_deg < 1e-3 && pd->metrics.steady_state_error_deg > 0.9 * amp) {
           s += "; PD's zero cross peak is no merit: nothing moved";

@@ -17,8 +17,8 @@ namespace control = phalanx::control;
 using phalanx::fixed::Q16;
 
 control::FingerControllerConfig full_config() {
-  control::FingerControllerConfig cfg = control::tune_for_bandwidth(phalanx::experiment::thumb_controller_defaults(),
-                                                                    control::BandwidthTuning{});
+  control::FingerControllerConfig cfg =
+      control::tune_for_bandwidth(phalanx::experiment::thumb_controller_defaults(), control::BandwidthTuning{});
   cfg.kind = control::ControllerKind::frs;
   cfg.admittance.enabled = true;
   return cfg;
@@ -81,8 +81,8 @@ void BM_SimulatedSecond(benchmark::State& state) {
     benchmark::DoNotOptimize(plant.truth().q);
   }
   // Simulated seconds per wall-clock second: the real-time factor.
-  state.counters["realtime_factor"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                         benchmark::Counter::kIsRate);
+  state.counters["realtime_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulatedSecond<float>)->Name("SimulatedSecond/float")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimulatedSecond<Q16>)->Name("SimulatedSecond/Q16")->Unit(benchmark::kMillisecond);

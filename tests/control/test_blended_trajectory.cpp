@@ -10,7 +10,7 @@ using namespace phalanx::test;
 
 namespace {
 constexpr double dur = 0.5, f = 0.25, p0d = 0.1, dp = 0.0872665 /* 5 deg */, t0d = 0.2;
-constexpr double vmax = dp / ((1.0 - f) * dur);        // 0.2327 rad/s
+constexpr double vmax = dp / ((1.0 - f) * dur);            // 0.2327 rad/s
 constexpr double amax = dp / (f * (1.0 - f) * dur * dur);  // 1.862 rad/s^2
 }  // namespace
 

@@ -121,20 +121,20 @@ TEST(FingertipFk, JacobianMatchesCentralDifferences) {
   FingerGeometryConfig g{};
   g.distal_coupling = 0.8F;
   const double h = 1e-6;
-  for (const auto& x : {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.2, 0.5, 0.7),
-                        Eigen::Vector3d(-0.3, 1.2, 0.3)}) {
+  for (const auto& x :
+       {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.2, 0.5, 0.7), Eigen::Vector3d(-0.3, 1.2, 0.3)}) {
     const Eigen::Matrix3d j = fingertip_jacobian(g, x(0), x(1), x(2));
     for (int c = 0; c < 3; ++c) {
       Eigen::Vector3d xp = x, xm = x;
       xp(c) += h;
       xm(c) -= h;
-      const Eigen::Vector3d col = (fingertip_position(g, xp(0), xp(1), xp(2)) -
-                                   fingertip_position(g, xm(0), xm(1), xm(2))) / (2.0 * h);
+      const Eigen::Vector3d col =
+          (fingertip_position(g, xp(0), xp(1), xp(2)) - fingertip_position(g, xm(0), xm(1), xm(2))) / (2.0 * h);
       for (int r = 0; r < 3; ++r) EXPECT_NEAR(j(r, c), col(r), 1e-8) << r << "," << c;
     }
     // The float instantiation agrees.
-    const Eigen::Matrix3f jf = fingertip_jacobian(g, static_cast<float>(x(0)), static_cast<float>(x(1)),
-                                                  static_cast<float>(x(2)));
+    const Eigen::Matrix3f jf =
+        fingertip_jacobian(g, static_cast<float>(x(0)), static_cast<float>(x(1)), static_cast<float>(x(2)));
     EXPECT_LT((jf.cast<double>() - j).cwiseAbs().maxCoeff(), 1e-6);
   }
 }

@@ -44,8 +44,8 @@ static_assert(Q16::max() + Q16::epsilon() == Q16::max());
 static_assert(Q16::lowest() - Q16::epsilon() == Q16::lowest());
 static_assert(Q16::max() * Q16::max() == Q16::max());
 static_assert(Q16(1) / Q16(0) == Q16::max());
-static_assert(Q16::from_ratio(1, 3).raw() == 21845);   // 65536/3 = 21845.33
-static_assert(Q16::from_ratio(2, 3).raw() == 43691);   // 43690.67
+static_assert(Q16::from_ratio(1, 3).raw() == 21845);    // 65536/3 = 21845.33
+static_assert(Q16::from_ratio(2, 3).raw() == 43691);    // 43690.67
 static_assert(Q16::from_ratio(-2, 3).raw() == -43691);  // symmetric
 static_assert(mul_add(Q16(2), Q16(3), Q16(-1)) == Q16(5));
 static_assert(Q16(0.5) < Q16(1) && Q16(-1) < Q16(0.5) && Q16(2) >= Q16(2));
@@ -80,9 +80,9 @@ struct Rng {
 template <int F>
 std::vector<i32> edge_raws() {
   constexpr i32 one = i32{1} << F;
-  std::vector<i32> v = {0, 1, -1, 2, -2, one, -one, one - 1, -one + 1, one + 1, -one - 1,
-                        one / 2, -one / 2, kMax, kMax - 1, kMin, kMin + 1, kMax / 2, kMin / 2,
-                        46341, -46341, 0x10000, -0x10000, 0x7fff, -0x8000};
+  std::vector<i32> v = {0,        1,        -1,      2,        -2,       one,      -one,   one - 1,  -one + 1,
+                        one + 1,  -one - 1, one / 2, -one / 2, kMax,     kMax - 1, kMin,   kMin + 1, kMax / 2,
+                        kMin / 2, 46341,    -46341,  0x10000,  -0x10000, 0x7fff,   -0x8000};
   return v;
 }
 
@@ -196,8 +196,7 @@ double sweep_div() {
     ASSERT_LT(std::llabs(diff), std::llabs(i64{b}));
     const double err = static_cast<double>(std::llabs(diff)) / static_cast<double>(std::llabs(i64{b}));
     const double dref = x.to_double() / y.to_double();
-    ASSERT_LT(std::fabs((x / y).to_double() - dref),
-              T::epsilon().to_double() + std::fabs(dref) * std::ldexp(1.0, -52));
+    ASSERT_LT(std::fabs((x / y).to_double() - dref), T::epsilon().to_double() + std::fabs(dref) * std::ldexp(1.0, -52));
     ASSERT_LE(std::fabs((x / y).to_double()), std::fabs(dref) * (1 + 1e-15)) << "truncates toward zero";
     if (err > max_err_lsb) max_err_lsb = err;
   });
@@ -405,8 +404,7 @@ TEST(FixedConversion, RoundTripThroughDoubleAndFloat) {
     if (r > -(1 << 24) && r < (1 << 24)) {
       ASSERT_EQ(back.raw(), r);
     } else {
-      ASSERT_LE(std::fabs(back.to_double() - x.to_double()),
-                std::fabs(x.to_double()) * std::ldexp(1.0, -24) + 1e-12);
+      ASSERT_LE(std::fabs(back.to_double() - x.to_double()), std::fabs(x.to_double()) * std::ldexp(1.0, -24) + 1e-12);
     }
     const Fixed<24> y = Fixed<24>::from_raw(r);
     ASSERT_EQ(Fixed<24>(y.to_double()).raw(), r);

@@ -62,8 +62,8 @@ struct Rng {
   /// Uniform in (-range, range), already a Q16 value.
   Q16 value(int range) {
     const auto span = static_cast<std::uint64_t>(2 * range) << 16;
-    return Q16::from_raw(static_cast<std::int32_t>(static_cast<std::int64_t>(next() % span) -
-                                                   (std::int64_t{range} << 16)));
+    return Q16::from_raw(
+        static_cast<std::int32_t>(static_cast<std::int64_t>(next() % span) - (std::int64_t{range} << 16)));
   }
 };
 

@@ -106,9 +106,9 @@ double sweep_sqrt() {
     ASSERT_LE(e, 0.5 + 1e-6) << r;
     if (e > max_err) max_err = e;
   };
-  for (i32 r = -16; r < 1 << 16; ++r) check(r);                         // every small value
+  for (i32 r = -16; r < 1 << 16; ++r) check(r);                            // every small value
   for (i64 r = 1 << 16; r <= kMax; r += 4093) check(static_cast<i32>(r));  // strided over the range
-  for (i64 k = 1; k * k <= kMax; k += 7) {                             // squares and neighbours
+  for (i64 k = 1; k * k <= kMax; k += 7) {                                 // squares and neighbours
     for (i64 d = -1; d <= 1; ++d) {
       const i64 v = k * k + d;
       if (v > 0 && v <= kMax) check(static_cast<i32>(v));
@@ -192,7 +192,7 @@ TEST(FixedMathExp, Q16WithinBound) {
   EXPECT_EQ(pm::exp(Q16::from_raw(681392)), Q16::max());
   EXPECT_EQ(pm::exp(Q16(10.5)), Q16::max());
   EXPECT_EQ(pm::exp(Q16::lowest()), Q16(0));
-  EXPECT_EQ(pm::exp(Q16(-11.8)), Q16(0));  // e^-11.8 = 7.5e-6 < 0.5 LSB
+  EXPECT_EQ(pm::exp(Q16(-11.8)), Q16(0));          // e^-11.8 = 7.5e-6 < 0.5 LSB
   EXPECT_EQ(pm::exp(Q16(-11.0)), Q16::epsilon());  // 1.1 LSB
   EXPECT_EQ(pm::exp(Q16(0)), Q16(1));
 }

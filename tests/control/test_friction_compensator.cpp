@@ -54,7 +54,7 @@ TYPED_TEST(FrictionComp, RampDeadBandLinearAndFull) {
   const auto f = this->make(VelocitySource::measured);
   const double e = this->eps;
   EXPECT_EQ(f.ramp(T(0)), T(0));
-  EXPECT_EQ(f.ramp(S<T>(0.02)), T(0));   // on the dead-band edge
+  EXPECT_EQ(f.ramp(S<T>(0.02)), T(0));  // on the dead-band edge
   EXPECT_EQ(f.ramp(S<T>(-0.02)), T(0));
   EXPECT_EQ(f.ramp(S<T>(0.015)), T(0));
   EXPECT_NEAR(D(f.ramp(S<T>(0.11))), 0.5, e);
@@ -127,7 +127,7 @@ TYPED_TEST(FrictionComp, HybridPicksTheLargerRamp) {
 TYPED_TEST(FrictionComp, OutputLimit) {
   using T = TypeParam;
   auto f = this->make(VelocitySource::measured);
-  EXPECT_EQ(f.update(S<T>(5.0), T(0), kFar<T>()), S<T>(1.0));   // 0.5 + 2.0 -> 1.0
+  EXPECT_EQ(f.update(S<T>(5.0), T(0), kFar<T>()), S<T>(1.0));  // 0.5 + 2.0 -> 1.0
   EXPECT_EQ(f.update(S<T>(-5.0), T(0), kFar<T>()), S<T>(-1.0));
   auto c = cfg(VelocitySource::measured);
   c.tau_max = 0.3F;
@@ -143,7 +143,7 @@ TYPED_TEST(FrictionComp, DeadBandRemovesChatterThatSignWouldMake) {
   double max_comp = 0.0;
   double max_sign = 0.0;
   for (int k = 0; k < 100; ++k) {
-    const T v = S<T>((k % 2 == 0 ? 1.0 : -1.0) * 0.015);  // quantisation noise at rest
+    const T v = S<T>((k % 2 == 0 ? 1.0 : -1.0) * 0.015);               // quantisation noise at rest
     const double comp = D(f.update(v, T(0), kFar<T>())) - 0.4 * D(v);  // Coulomb part only
     max_comp = std::max(max_comp, std::fabs(comp));
     max_sign = std::max(max_sign, std::fabs(D(coulomb(v, S<T>(0.5)))));

@@ -32,7 +32,7 @@ TYPED_TEST(Frs, TransformTimesInverseIsIdentityExactly) {
 TYPED_TEST(Frs, FunctionsAreSynchronisationAndFlexionErrors) {
   using T = TypeParam;
   // q2 = flex + abd, q3 = flex - abd on target: both functions vanish.
-  const Vec2<T> q(S<T>(0.6), S<T>(0.4));          // abd 0.1, flex 0.5
+  const Vec2<T> q(S<T>(0.6), S<T>(0.4));  // abd 0.1, flex 0.5
   const Vec2<T> ref(S<T>(0.1), S<T>(0.5));
   const Vec2<T> f = FunctionTransform<T>::functions(q, ref);
   EXPECT_NEAR(D(f(0)), 0.0, tol<T>(1e-6, 4e-5));
@@ -110,7 +110,7 @@ TYPED_TEST(Frs, AntiWindupKeepsTheOvershootSmallUnderSaturation) {
   with.run(2000, 0.0, limit, true);
   IdealFunctionLoop<T> without(tuned(60.0, 480.0), f0);
   without.run(2000, 0.0, limit, false);
-  EXPECT_LT(with.max_f, 0.05 * std::abs(f0));             // < 5 % overshoot
+  EXPECT_LT(with.max_f, 0.05 * std::abs(f0));                  // < 5 % overshoot
   EXPECT_GT(without.max_f, 2.0 * std::max(with.max_f, 1e-4));  // the switch matters
   EXPECT_NEAR(with.f, 0.0, 1e-3);
 }
@@ -129,8 +129,8 @@ TYPED_TEST(Frs, BaseJointSynchronisesMotorsWithDifferentFriction) {
   const Vec2<T> ref(S<T>(0.0), S<T>(0.55));  // abd 0, flex +0.05 rad
   c.reset(Vec2<T>(S<T>(q[0]), S<T>(q[1])), Vec2<T>(T(0), T(0)), Vec2<T>(T(0), S<T>(0.5)), Vec2<T>(T(0), T(0)));
   for (int k = 0; k < 2000; ++k) {
-    const Vec2<T> tau = c.update(Vec2<T>(S<T>(q[0]), S<T>(q[1])), Vec2<T>(S<T>(v[0]), S<T>(v[1])), ref,
-                                 Vec2<T>(T(0), T(0)));
+    const Vec2<T> tau =
+        c.update(Vec2<T>(S<T>(q[0]), S<T>(q[1])), Vec2<T>(S<T>(v[0]), S<T>(v[1])), ref, Vec2<T>(T(0), T(0)));
     for (int j = 0; j < 2; ++j) {
       const double acc = (D(tau(j)) - load[j]) / in;
       q[j] += v[j] * ts + 0.5 * acc * ts * ts;

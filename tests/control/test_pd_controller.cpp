@@ -14,8 +14,8 @@ TYPED_TEST_SUITE(Pd, Scalars, ScalarNames);
 
 TEST(PdConfig, FromBandwidth) {
   const PdConfig c = PdConfig::from_bandwidth(2.0e-3F, 50.0F);
-  EXPECT_NEAR(static_cast<double>(c.kp), 5.0, 1e-6);   // In w^2
-  EXPECT_NEAR(static_cast<double>(c.kd), 0.2, 1e-7);   // 2 In w
+  EXPECT_NEAR(static_cast<double>(c.kp), 5.0, 1e-6);  // In w^2
+  EXPECT_NEAR(static_cast<double>(c.kd), 0.2, 1e-7);  // 2 In w
   const PdConfig d{};
   EXPECT_NEAR(static_cast<double>(d.kp), static_cast<double>(c.kp), 1e-6);
   EXPECT_NEAR(static_cast<double>(d.kd), static_cast<double>(c.kd), 1e-7);

@@ -11,13 +11,15 @@ using namespace phalanx::drivers::adc;
 TEST(Adc, JsqrForTorqueAndTemperature) {
   InjectedAdcConfig c{};
   c.count = 4;
-  c.channels = {{{11, SampleTime::c47_5}, {12, SampleTime::c47_5}, {15, SampleTime::c47_5},
+  c.channels = {{{11, SampleTime::c47_5},
+                 {12, SampleTime::c47_5},
+                 {15, SampleTime::c47_5},
                  {kChannelTemperature, SampleTime::c247_5}}};
   c.trigger = jext::TIM1_TRGO2;
   const std::uint32_t v = InjectedAdc::jsqr_value(c);
-  EXPECT_EQ(v & 0x3u, 3u);                   // JL = 4 - 1
-  EXPECT_EQ((v >> 2) & 0x1Fu, 8u);           // JEXTSEL = TIM1_TRGO2
-  EXPECT_EQ((v >> 7) & 0x3u, 1u);            // rising edge
+  EXPECT_EQ(v & 0x3u, 3u);          // JL = 4 - 1
+  EXPECT_EQ((v >> 2) & 0x1Fu, 8u);  // JEXTSEL = TIM1_TRGO2
+  EXPECT_EQ((v >> 7) & 0x3u, 1u);   // rising edge
   EXPECT_EQ((v >> 9) & 0x1Fu, 11u);
   EXPECT_EQ((v >> 15) & 0x1Fu, 12u);
   EXPECT_EQ((v >> 21) & 0x1Fu, 15u);

@@ -50,7 +50,7 @@ struct Model {
       case 2:  // SR: write 1 to clear
         v &= ~x;
         break;
-      case 3: {  // CR
+      case 3: {                                                     // CR
         if ((CR.v & cr::LOCK) != 0 && (x & cr::LOCK) == 0) return;  // locked: ignored
         v = x;
         if ((x & cr::STRT) != 0 && (x & cr::PER) != 0) {

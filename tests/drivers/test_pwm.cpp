@@ -21,7 +21,7 @@ TEST(PwmTiming, TwentyKilohertzAt170MHz) {
 TEST(PwmTiming, LowFrequencyNeedsPrescaler) {
   const PwmTiming t = compute_pwm_timing(170'000'000, 1'000, 0);
   ASSERT_TRUE(t.ok);
-  EXPECT_EQ(t.psc, 1u);          // 85000 counts do not fit 16 bits
+  EXPECT_EQ(t.psc, 1u);  // 85000 counts do not fit 16 bits
   EXPECT_EQ(t.arr, 42500u);
 }
 

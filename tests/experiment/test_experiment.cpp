@@ -126,8 +126,9 @@ TEST(Experiment, RunsEveryDistinctSpecOnceAndWritesTheReport) {
     return fake_runner(s);
   };
   ASSERT_EQ(ex::run_experiment(opt), 0) << log.str();
-  // 128 main + 32 sweep (8 of them at the default bandwidth are main runs) + 5 §5.2 cases.
-  EXPECT_EQ(calls.load(), 128 + 24 + 5);
+  // 128 main + 32 sweep (8 of them at the default bandwidth are main runs) + 6 §5.2 cases (5 judged + the soft-hand
+  // variant of P1).
+  EXPECT_EQ(calls.load(), 128 + 24 + 6);
 
   const nlohmann::json j = read_json(opt.out_dir / "results.json");
   EXPECT_EQ(j["plant"]["inertia"]["motor2"], 2e-3);

@@ -54,8 +54,8 @@ void identify_motor(std::uint8_t motor, double expected_span) {
         return sim.app().mode() != Mode::identify;
       },
       200000);
-  ASSERT_EQ(sim.app().mode(), Mode::idle) << to_string(sim.app().fault()) << " / "
-                                          << firmware::to_string(sim.app().identification().error());
+  ASSERT_EQ(sim.app().mode(), Mode::idle)
+      << to_string(sim.app().fault()) << " / " << firmware::to_string(sim.app().identification().error());
   EXPECT_FALSE(sim.io().outputs_enabled());
   const auto& log = sim.app().identification_log();
   const auto n = static_cast<std::size_t>(p.identify.samples_per_run);
@@ -66,13 +66,14 @@ void identify_motor(std::uint8_t motor, double expected_span) {
   const double span = static_cast<double>(log.q_max() - log.q_min());
   EXPECT_NEAR(span, expected_span, 0.01);
   const double usable = span - 2.0 * static_cast<double>(p.identify.margin);
-  const double v100 = std::min(usable / static_cast<double>(p.identify.window_time),
-                               static_cast<double>(p.identify.velocity_cap));
+  const double v100 =
+      std::min(usable / static_cast<double>(p.identify.window_time), static_cast<double>(p.identify.velocity_cap));
   EXPECT_NEAR(static_cast<double>(log.v100()), v100, 0.01 * v100);
-  std::printf("[identify] motor %u: %.1f s simulated, q_min %.4f q_max %.4f rad, v100 %.4f rad/s, N %zu, "
-              "hold error of the others %.4f rad\n",
-              motor, static_cast<double>(ran) * sim.period_s(), static_cast<double>(log.q_min()),
-              static_cast<double>(log.q_max()), static_cast<double>(log.v100()), n, max_hold_error);
+  std::printf(
+      "[identify] motor %u: %.1f s simulated, q_min %.4f q_max %.4f rad, v100 %.4f rad/s, N %zu, "
+      "hold error of the others %.4f rad\n",
+      motor, static_cast<double>(ran) * sim.period_s(), static_cast<double>(log.q_min()),
+      static_cast<double>(log.q_max()), static_cast<double>(log.v100()), n, max_hold_error);
   EXPECT_LT(max_hold_error, 0.02);
   for (std::size_t r = 0; r < firmware::kIdRuns; ++r) {
     EXPECT_EQ(log.run_size(r), n) << "run " << r;  // equal samples per level and direction

@@ -261,7 +261,8 @@ TEST(AppModes, FixedPointBuildRuns) {
   ASSERT_TRUE(sim.submit(Command::set_mode(Mode::run)).ok());
   sim.run(10);
   const auto theta0 = sim.plant().truth().theta;
-  ASSERT_TRUE(sim.submit(Command::reference(static_cast<float>(theta0(0)), 0.0F, static_cast<float>(theta0(2)) + 0.2F)).ok());
+  ASSERT_TRUE(
+      sim.submit(Command::reference(static_cast<float>(theta0(0)), 0.0F, static_cast<float>(theta0(2)) + 0.2F)).ok());
   sim.run(1000);
   EXPECT_EQ(sim.app().mode(), Mode::run);
   EXPECT_NEAR(sim.plant().truth().theta(2), theta0(2) + 0.2, 0.02);

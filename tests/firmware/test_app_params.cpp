@@ -99,8 +99,7 @@ TEST(AppParamsRuntime, ConcurrentCommitsAreNeverSeenHalfWritten) {
     const FirmwareParams& active = sim.app().active_parameters();
     ASSERT_TRUE(consistent(active)) << "cycle " << k;
     // What the loop applied is what it holds: the safety monitor's timing.
-    ASSERT_EQ(sim.app().safety().heartbeat_cycles(),
-              firmware::cycles_for(active.safety.heartbeat_timeout, 1.0e-3F, 1));
+    ASSERT_EQ(sim.app().safety().heartbeat_cycles(), firmware::cycles_for(active.safety.heartbeat_timeout, 1.0e-3F, 1));
     if (tag_of(active) != last) ++changes;
     last = tag_of(active);
   }

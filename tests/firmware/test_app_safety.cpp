@@ -89,7 +89,7 @@ TEST(AppSafety, JointLimitViolationReachesTheSafeState) {
   HostSim sim(o);
   (void)sim.boot();
   FirmwareParams p{};
-  p.safety.torque_tolerance = 4.0F;      // the push itself must not trip torque_limit first
+  p.safety.torque_tolerance = 4.0F;  // the push itself must not trip torque_limit first
   p.safety.torque_sensor_range = 20.0F;
   p.controller.limits.velocity_max = 20.0F;
   ASSERT_TRUE(sim.store(p).ok());
@@ -227,7 +227,7 @@ TEST(AppSafety, StuckPositionSensorReachesTheSafeState) {
 TEST(AppSafety, StallAgainstAStopIsNotAStuckSensor) {
   board::host_sim::HostSimOptions o;
   o.plant.stops.flex_max = 60.0 * 3.14159265358979 / 180.0;  // a stop inside the range
-  o.start_theta = Eigen::Vector3d(0.6544985, 0.0, 1.04);  // just short of the stop
+  o.start_theta = Eigen::Vector3d(0.6544985, 0.0, 1.04);     // just short of the stop
   HostSim sim(o);
   (void)sim.boot();
   FirmwareParams p{};

@@ -53,7 +53,7 @@ TEST(EmulatedFlash, PowerCutTearsTheChosenOperationAndStopsEverything) {
   for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i);
   Tear tear{TearMode::chosen, 2, false, EraseEffect::untouched};
   f.arm_power_cut(1, tear);
-  EXPECT_EQ(f.erase(0), FlashStatus::ok);                      // op 0 completes
+  EXPECT_EQ(f.erase(0), FlashStatus::ok);                             // op 0 completes
   EXPECT_EQ(f.program(0, data.data(), 32), FlashStatus::power_lost);  // op 1 torn: 2 of 4 dwords
   EXPECT_FALSE(f.powered());
   for (std::size_t i = 0; i < 16; ++i) EXPECT_EQ(f.cells()[i], data[i]);

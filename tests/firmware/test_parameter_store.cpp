@@ -45,8 +45,8 @@ void write_slot(EmulatedFlash& f, std::size_t base, const TestConfig& c, std::ui
   serialize(c, schema, seq, std::span<std::uint8_t, image_size_v<TestConfig>>(img));
   std::vector<std::uint8_t> slot(Store::kSlotBytes, 0xFF);
   std::copy_n(img.begin(), kImageHeaderSize, slot.begin());
-  const std::uint32_t commit[2] = {kCommitMagic, static_cast<std::uint32_t>(img[20] | img[21] << 8 | img[22] << 16 |
-                                                                          img[23] << 24)};
+  const std::uint32_t commit[2] = {kCommitMagic,
+                                   static_cast<std::uint32_t>(img[20] | img[21] << 8 | img[22] << 16 | img[23] << 24)};
   for (int w = 0; w < 2; ++w)
     for (int i = 0; i < 4; ++i)
       slot[24U + 4U * static_cast<unsigned>(w) + static_cast<unsigned>(i)] =
@@ -75,8 +75,8 @@ TEST(ParameterStore, StoreBeforeBootAndBadLayoutRefused) {
   EmulatedFlash f(64, 4);
   Store s(f, {0, 1, 1}, kSchema);
   EXPECT_EQ(s.store(TestConfig{}).error, StoreError::not_booted);
-  for (const SlotLayout bad : {SlotLayout{0, 0, 1}, SlotLayout{0, 1, 2}, SlotLayout{0, 4, 1}, SlotLayout{3, 0, 2},
-                               SlotLayout{0, 1, 0}}) {
+  for (const SlotLayout bad :
+       {SlotLayout{0, 0, 1}, SlotLayout{0, 1, 2}, SlotLayout{0, 4, 1}, SlotLayout{3, 0, 2}, SlotLayout{0, 1, 0}}) {
     Store b(f, bad, kSchema);
     TestConfig c{};
     EXPECT_EQ(b.boot(c).error, StoreError::bad_layout);
@@ -344,8 +344,8 @@ std::vector<Tear> tear_variants() {
 }
 
 struct SweepStats {
-  std::size_t cut_points = 0;   // (history, op index) pairs
-  std::size_t runs = 0;         // cut points x tear variants
+  std::size_t cut_points = 0;  // (history, op index) pairs
+  std::size_t runs = 0;        // cut points x tear variants
   std::size_t booted_old = 0;
   std::size_t booted_new = 0;
 };
@@ -380,8 +380,8 @@ void sweep(const Geometry& g, int history, SweepStats& stats) {
   for (std::size_t n = 0; n <= total_ops; ++n) {
     ++stats.cut_points;
     for (const Tear& tear : tears) {
-      SCOPED_TRACE(::testing::Message() << "cut at op " << n << " of " << total_ops << ", tear k="
-                                        << tear.program_dwords << " partial=" << tear.partial_dword
+      SCOPED_TRACE(::testing::Message() << "cut at op " << n << " of " << total_ops
+                                        << ", tear k=" << tear.program_dwords << " partial=" << tear.partial_dword
                                         << " erase=" << static_cast<int>(tear.erase)
                                         << " random=" << (tear.mode == TearMode::random) << " seed=" << seed);
       ++stats.runs;

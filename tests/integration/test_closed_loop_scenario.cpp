@@ -66,8 +66,8 @@ ex::RunMetrics experiment_run(sim::StepAxis axis, ex::Scalar scalar) {
   setup.start_dist_deg = sc.start_dist_deg;
   setup.start_abd_deg = sc.start_abd_deg;
   setup.start_flex_deg = sc.start_flex_deg;
-  return ex::compute_metrics(spec, ex::run_closed_loop(spec, sim::default_plant_params(),
-                                                       ex::thumb_controller_defaults(), setup));
+  return ex::compute_metrics(
+      spec, ex::run_closed_loop(spec, sim::default_plant_params(), ex::thumb_controller_defaults(), setup));
 }
 
 // The requirement on the scenario (the same bounds as the target test).

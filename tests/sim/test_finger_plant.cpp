@@ -252,7 +252,7 @@ TEST(FingerPlant, StickSlipWithSpringNoChattering) {
 }
 
 TEST(FingerPlant, EnergyIsNeverCreated) {
-  PlantParams p;  // every effect on
+  PlantParams p;            // every effect on
   p.stops.stiffness = 0.0;  // stops off: their spring energy is not in the balance
   p.stops.damping = 0.0;
   FingerPlant plant = make_plant(p);
@@ -267,7 +267,7 @@ TEST(FingerPlant, EnergyIsNeverCreated) {
   Vector3d pwm = Vector3d::Zero();
   for (int n = 0; n < 5000; ++n) {
     if (n % 50 == 0) pwm = Vector3d(rnd(), rnd(), rnd()) * 0.4;  // stick and slip both
-    if (n % 500 >= 400) pwm.setZero();                            // and free coasting to rest
+    if (n % 500 >= 400) pwm.setZero();                           // and free coasting to rest
     const double ke_before = plant.truth().kinetic_energy;
     plant.step(pwm, 1.0e-3);
     const auto& tr = plant.truth();

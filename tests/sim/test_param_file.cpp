@@ -75,18 +75,18 @@ bool same(const TestConfig& a, const TestConfig& b) {
 
 // Line numbers below refer to this text (line 1 = "kp = ...").
 const std::string kGood =
-    "kp = { value = 7.2, unit = \"N m/rad\" }\n"              // 1
-    "angle = { value = 0.5, unit = \"rad\" }\n"               // 2
-    "vmax = { value = 6, unit = \"rad/s\" }\n"                // 3
-    "length = { value = 0.055, unit = \"m\" }\n"              // 4
-    "enabled = true\n"                                        // 5
-    "mode = \"coulomb_viscous\"\n"                            // 6
-    "[friction.motor2]\n"                                     // 7
-    "c = { value = 0.32, unit = \"N m\" }\n"                  // 8
-    "b = { value = 0.39, unit = \"N m s/rad\" }\n"            // 9
-    "[friction.motor3]\n"                                     // 10
-    "c = { value = 0.53, unit = \"N m\" }\n"                  // 11
-    "b = { value = 0.42, unit = \"N m s/rad\" }\n";           // 12
+    "kp = { value = 7.2, unit = \"N m/rad\" }\n"     // 1
+    "angle = { value = 0.5, unit = \"rad\" }\n"      // 2
+    "vmax = { value = 6, unit = \"rad/s\" }\n"       // 3
+    "length = { value = 0.055, unit = \"m\" }\n"     // 4
+    "enabled = true\n"                               // 5
+    "mode = \"coulomb_viscous\"\n"                   // 6
+    "[friction.motor2]\n"                            // 7
+    "c = { value = 0.32, unit = \"N m\" }\n"         // 8
+    "b = { value = 0.39, unit = \"N m s/rad\" }\n"   // 9
+    "[friction.motor3]\n"                            // 10
+    "c = { value = 0.53, unit = \"N m\" }\n"         // 11
+    "b = { value = 0.42, unit = \"N m s/rad\" }\n";  // 12
 
 std::string replace_line(const std::string& text, int line, const std::string& with) {
   std::string out;
@@ -240,8 +240,8 @@ TEST(ParamFile, CrossFieldValidation) {
 
 TEST(ParamFile, SyntaxError) {
   TestConfig cfg = modified();
-  const ParamLoadResult r =
-      phalanx::sim::load_param_string(replace_line(kGood, 9, "b = { value = 0.39, unit = \"N m s/rad\""), "test.toml", cfg);
+  const ParamLoadResult r = phalanx::sim::load_param_string(
+      replace_line(kGood, 9, "b = { value = 0.39, unit = \"N m s/rad\""), "test.toml", cfg);
   ASSERT_EQ(r.errors.size(), 1U);
   EXPECT_EQ(r.errors[0].file, "test.toml");
   EXPECT_EQ(r.errors[0].line, 9U) << r.to_string();

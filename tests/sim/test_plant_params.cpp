@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <numbers>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "board/sim/finger_plant_host.hpp"
 #include "board/sim/param_file.hpp"
@@ -40,7 +40,7 @@ TEST(PlantParams, DefaultsAreValid) {
   EXPECT_EQ(p.friction.motor2.b, 0.39);
   EXPECT_EQ(p.friction.motor3.c, 0.5344);
   EXPECT_EQ(p.friction.motor3.tau_s, 0.668);  // 1.25 c
-  EXPECT_EQ(values_of(p).size(), 60U);  // every constant is a parameter (update when adding one)
+  EXPECT_EQ(values_of(p).size(), 60U);        // every constant is a parameter (update when adding one)
 }
 
 TEST(PlantParams, FileRoundTrip) {
@@ -75,7 +75,8 @@ TEST(PlantParams, CrossFieldErrorsNameTheKey) {
   const auto at = text.find(from);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, from.size(), "tau_s = { value = 0.3, unit = \"N m\" }");
-  const auto line = static_cast<std::uint32_t>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n') + 1);
+  const auto line =
+      static_cast<std::uint32_t>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n') + 1);
   PlantParams p;
   const auto r = phalanx::sim::load_param_string(text, "bad.toml", p);
   ASSERT_EQ(r.errors.size(), 1U) << r.to_string();

@@ -148,10 +148,16 @@ void trajectory(int k, Eigen::Vector3d& th, Eigen::Vector3d& th_dot, Eigen::Vect
   th_dot.setZero();
   tau_ext.setZero();
   switch (seg) {
-    case 0: break;                                                         // standstill
-    case 1: th(2) += 10.0 * kDeg; break;                                   // flexion step
-    case 2: th(1) += 8.0 * kDeg; th(0) += 15.0 * kDeg; break;              // abduction + distal step
-    case 3: {                                                              // sinusoids, all joints
+    case 0:
+      break;  // standstill
+    case 1:
+      th(2) += 10.0 * kDeg;
+      break;  // flexion step
+    case 2:
+      th(1) += 8.0 * kDeg;
+      th(0) += 15.0 * kDeg;
+      break;   // abduction + distal step
+    case 3: {  // sinusoids, all joints
       const double w = 2.0 * kPi;
       th(0) += 20.0 * kDeg * std::sin(0.7 * w * ts);
       th_dot(0) = 20.0 * kDeg * 0.7 * w * std::cos(0.7 * w * ts);
@@ -161,14 +167,18 @@ void trajectory(int k, Eigen::Vector3d& th, Eigen::Vector3d& th_dot, Eigen::Vect
       th_dot(2) = 15.0 * kDeg * w * std::cos(w * ts);
       break;
     }
-    case 4: th << 90.0 * kDeg, -30.0 * kDeg, 90.0 * kDeg; break;           // beyond the range: clamped
-    case 5: th << -10.0 * kDeg, 25.0 * kDeg, -5.0 * kDeg; break;           // the other ends
-    case 6: {                                                              // pushed by hand
+    case 4:
+      th << 90.0 * kDeg, -30.0 * kDeg, 90.0 * kDeg;
+      break;  // beyond the range: clamped
+    case 5:
+      th << -10.0 * kDeg, 25.0 * kDeg, -5.0 * kDeg;
+      break;   // the other ends
+    case 6: {  // pushed by hand
       const double push = ts < 0.5 ? 0.8 * std::sin(2.0 * kPi * 2.0 * ts) : (ts < 0.8 ? 2.5 : -2.5);
       tau_ext << 0.3 * push, 0.5 * push, push;
       break;
     }
-    case 7: {                                                              // slow ramp, 0.05 .. 0.3 rad/s
+    case 7: {  // slow ramp, 0.05 .. 0.3 rad/s
       const double v = 0.05 + 0.25 * ts;
       th(2) += 0.5 * v * ts;
       th_dot(2) = v;
@@ -176,7 +186,9 @@ void trajectory(int k, Eigen::Vector3d& th, Eigen::Vector3d& th_dot, Eigen::Vect
       th_dot(1) = -0.5 * v;
       break;
     }
-    default: th(2) += 2.0 * kDeg; break;                                   // small step, then standstill
+    default:
+      th(2) += 2.0 * kDeg;
+      break;  // small step, then standstill
   }
 }
 

@@ -45,7 +45,10 @@ void put(target::Line& m, const T& v) {
     m.real(static_cast<double>(v), 6);
   } else if constexpr (std::is_pointer_v<T>) {
     m.hex(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(v)));
-  } else if constexpr (requires { v.raw(); static_cast<double>(v); }) {  // Q-format
+  } else if constexpr (requires {
+                         v.raw();
+                         static_cast<double>(v);
+                       }) {  // Q-format
     m.real(static_cast<double>(v), 6).text(" (raw ").dec(static_cast<std::int64_t>(v.raw())).ch(')');
   } else {
     m.text("<value>");
@@ -59,51 +62,51 @@ inline double abs_diff(double a, double b) { return a > b ? a - b : b - a; }
 #define TTEST_CAT2(a, b) a##b
 #define TTEST_CAT(a, b) TTEST_CAT2(a, b)
 
-#define TEST(name)                                                                      \
-  static void ttest_fn_##name();                                                        \
-  static const ::phalanx::ttest::Registrar ttest_reg_##name{#name, &ttest_fn_##name};   \
+#define TEST(name)                                                                    \
+  static void ttest_fn_##name();                                                      \
+  static const ::phalanx::ttest::Registrar ttest_reg_##name{#name, &ttest_fn_##name}; \
   static void ttest_fn_##name()
 
-#define ASSERT_TRUE(cond)                                                              \
-  do {                                                                                 \
-    if (!(cond)) {                                                                     \
-      ::phalanx::ttest::failure(__FILE__, __LINE__).text("ASSERT_TRUE(" #cond ")");    \
-      return;                                                                          \
-    }                                                                                  \
+#define ASSERT_TRUE(cond)                                                           \
+  do {                                                                              \
+    if (!(cond)) {                                                                  \
+      ::phalanx::ttest::failure(__FILE__, __LINE__).text("ASSERT_TRUE(" #cond ")"); \
+      return;                                                                       \
+    }                                                                               \
   } while (0)
 
-#define ASSERT_FALSE(cond)                                                             \
-  do {                                                                                 \
-    if (cond) {                                                                        \
-      ::phalanx::ttest::failure(__FILE__, __LINE__).text("ASSERT_FALSE(" #cond ")");   \
-      return;                                                                          \
-    }                                                                                  \
+#define ASSERT_FALSE(cond)                                                           \
+  do {                                                                               \
+    if (cond) {                                                                      \
+      ::phalanx::ttest::failure(__FILE__, __LINE__).text("ASSERT_FALSE(" #cond ")"); \
+      return;                                                                        \
+    }                                                                                \
   } while (0)
 
-#define ASSERT_EQ(a, b)                                                                \
-  do {                                                                                 \
-    const auto& ttest_a = (a);                                                         \
-    const auto& ttest_b = (b);                                                         \
-    if (!(ttest_a == ttest_b)) {                                                       \
-      auto& ttest_m = ::phalanx::ttest::failure(__FILE__, __LINE__);                   \
-      ttest_m.text("ASSERT_EQ(" #a ", " #b "): ");                                     \
-      ::phalanx::ttest::put(ttest_m, ttest_a);                                         \
-      ttest_m.text(" != ");                                                            \
-      ::phalanx::ttest::put(ttest_m, ttest_b);                                         \
-      return;                                                                          \
-    }                                                                                  \
+#define ASSERT_EQ(a, b)                                              \
+  do {                                                               \
+    const auto& ttest_a = (a);                                       \
+    const auto& ttest_b = (b);                                       \
+    if (!(ttest_a == ttest_b)) {                                     \
+      auto& ttest_m = ::phalanx::ttest::failure(__FILE__, __LINE__); \
+      ttest_m.text("ASSERT_EQ(" #a ", " #b "): ");                   \
+      ::phalanx::ttest::put(ttest_m, ttest_a);                       \
+      ttest_m.text(" != ");                                          \
+      ::phalanx::ttest::put(ttest_m, ttest_b);                       \
+      return;                                                        \
+    }                                                                \
   } while (0)
 
 /// |a - b| <= tol, compared in double (a NaN never passes).
-#define ASSERT_NEAR(a, b, tol)                                                         \
-  do {                                                                                 \
-    const double ttest_a = static_cast<double>(a);                                     \
-    const double ttest_b = static_cast<double>(b);                                     \
-    const double ttest_t = static_cast<double>(tol);                                   \
-    if (!(::phalanx::ttest::abs_diff(ttest_a, ttest_b) <= ttest_t)) {                  \
-      auto& ttest_m = ::phalanx::ttest::failure(__FILE__, __LINE__);                   \
-      ttest_m.text("ASSERT_NEAR(" #a ", " #b "): ").real(ttest_a, 6).text(" vs ");     \
-      ttest_m.real(ttest_b, 6).text(", tolerance ").real(ttest_t, 6);                  \
-      return;                                                                          \
-    }                                                                                  \
+#define ASSERT_NEAR(a, b, tol)                                                     \
+  do {                                                                             \
+    const double ttest_a = static_cast<double>(a);                                 \
+    const double ttest_b = static_cast<double>(b);                                 \
+    const double ttest_t = static_cast<double>(tol);                               \
+    if (!(::phalanx::ttest::abs_diff(ttest_a, ttest_b) <= ttest_t)) {              \
+      auto& ttest_m = ::phalanx::ttest::failure(__FILE__, __LINE__);               \
+      ttest_m.text("ASSERT_NEAR(" #a ", " #b "): ").real(ttest_a, 6).text(" vs "); \
+      ttest_m.real(ttest_b, 6).text(", tolerance ").real(ttest_t, 6);              \
+      return;                                                                      \
+    }                                                                              \
   } while (0)
