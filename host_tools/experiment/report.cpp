@@ -56,7 +56,7 @@ void write_file(const fs::path& p, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 
-std::string escape_md(std::string s) {
+std::string escape_md(const std::string& s) {
   std::string out;
   for (const char ch : s) {
     if (ch == '|')
@@ -483,8 +483,12 @@ std::string write_plots(const fs::path& dir, const ExperimentResult& r, bool run
             if (k.column == 0) items.push_back("'" + file + "' u 7:8 w l lc rgb 'black' dt 2 t 'reference'");
           }
           const std::string using_ = k.column == 0 ? "5:6" : "1:" + std::to_string(k.column);
-          items.push_back("'" + file + "' u " + using_ + " w l lw 1.5 lc rgb '" + colours[ci % 4] + "' t '" +
-                          std::string(to_string(controllers[ci])) + "'");
+          std::string item = "'" + file + "' u " + using_ + " w l lw 1.5 lc rgb '";
+          item += colours[ci % 4];
+          item += "' t '";
+          item += to_string(controllers[ci]);
+          item += "'";
+          items.push_back(std::move(item));
         }
         if (items.empty()) continue;
         gp << "plot ";
