@@ -8,7 +8,9 @@
 //    and without its standstill design it does (the test can fail).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <tuple>
@@ -108,6 +110,40 @@ TEST(ClosedLoop, FixedPointMatchesFloatOnEveryRun) {
         }
         EXPECT_NEAR(q.overshoot_pct, f.overshoot_pct, std::max(0.05 * std::abs(f.overshoot_pct), 0.4)) << n;
       }
+}
+
+/// FRS+FC on the runs where stick-slip hunting shows first (the axis steps
+/// and the motor-3 directions), with the friction compensator's standstill
+/// design on (the default) and off (error_window = 0: the measured-velocity
+/// Coulomb term acts all the way to the target).
+double worst_steady_state_error(float error_window) {
+  const auto plant = phalanx::sim::default_plant_params();
+  auto base = thumb_controller_defaults();
+  for (auto& f : base.friction) f.error_window = error_window;
+  double worst = 0.0;
+  for (auto d : {Direction::a, Direction::c, Direction::g, Direction::h})
+    for (auto ref : kAllReferences) {
+      RunSpec s = spec_of(Key{Controller::frs_fc, d, ref, Scalar::float32});
+      worst = std::max(worst, compute_metrics(s, run_closed_loop(s, plant, base)).steady_state_error_deg);
+    }
+  return worst;
+}
+
+TEST(ClosedLoop, FrictionCompensationDoesNotExciteALimitCycleAtStandstill) {
+  // Without the error window the compensation re-kicks every breakaway and
+  // the finger hunts around the target (measured: 0.069 deg worst); with it
+  // the error is 0.013 deg. Both halves are asserted: the design is shown,
+  // not assumed.
+  const double with_window = worst_steady_state_error(phalanx::control::FrictionCompensatorConfig{}.error_window);
+  const double without_window = worst_steady_state_error(0.0F);
+  EXPECT_LE(with_window, 0.05);
+  // Without it the same runs miss the 0.05 deg requirement, by hunting.
+  EXPECT_GT(without_window, 0.05) << "the limit cycle this design avoids did not appear";
+  EXPECT_GT(without_window, 3.0 * with_window);
+  RecordProperty("worst_sse_with_window_deg", std::to_string(with_window));
+  RecordProperty("worst_sse_without_window_deg", std::to_string(without_window));
+  std::printf("worst FRS+FC steady-state error: %.4f deg with the error window, %.4f deg without\n", with_window,
+              without_window);
 }
 
 }  // namespace
