@@ -26,7 +26,7 @@
 
 #include <Eigen/Core>
 
-#include "board/host_sim/host_sim_io.hpp"
+#include "board/sim/plant_io.hpp"
 #include "board/sim/finger_plant_host.hpp"
 #include "drivers/flash/emulated_flash.hpp"
 #include "firmware/app/finger_app.hpp"
@@ -51,7 +51,7 @@ struct HostSimOptions {
 template <typename Scalar>
 class BasicHostSim {
  public:
-  using Io = HostSimIo<Scalar>;
+  using Io = sim::PlantIo<Scalar>;
   using App = firmware::FingerApp<Scalar, Io>;
   using Store = firmware::ParameterStore<FirmwareParams>;
   using Telemetry = firmware::Telemetry<Scalar>;

@@ -24,7 +24,7 @@
 
 #include "board/qemu_common/app_loop.hpp"
 #include "board/qemu_common/icount.hpp"
-#include "board/qemu_common/plant_io.hpp"
+#include "board/sim/plant_io.hpp"
 #include "board/qemu_common/ram_flash.hpp"
 #include "board/sim/finger_plant.hpp"
 #include "firmware/app/finger_app.hpp"
@@ -35,7 +35,7 @@ namespace phalanx::board {
 template <typename Scalar>
 class PlantBoard {
  public:
-  using Io = PlantIo<Scalar>;
+  using Io = sim::PlantIo<Scalar>;
   using App = firmware::FingerApp<Scalar, Io>;
   using Store = firmware::ParameterStore<firmware::FirmwareParams>;
   using Flash = RamFlash<2048, 4>;

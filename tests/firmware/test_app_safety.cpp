@@ -159,7 +159,7 @@ TEST(AppSafety, TorqueSensorOutOfRangeReachesTheSafeState) {
   HostSim sim;
   to_run(sim);
   const FirmwareParams& p = sim.app().active_parameters();
-  const auto measured = reaction_to(sim, [](board::host_sim::InjectedFaults& f) { f.torque_offset(1) = 15.0; });
+  const auto measured = reaction_to(sim, [](sim::InjectedFaults& f) { f.torque_offset(1) = 15.0; });
   EXPECT_EQ(sim.app().fault(), FaultReason::sensor_torque_range);
   const std::uint32_t bound = cycles_of(p.safety.debounce_time, p);
   record("sensor_torque_range", measured, bound);
@@ -170,7 +170,7 @@ TEST(AppSafety, PositionSensorOutOfRangeReachesTheSafeState) {
   HostSim sim;
   to_run(sim);
   const FirmwareParams& p = sim.app().active_parameters();
-  const auto measured = reaction_to(sim, [](board::host_sim::InjectedFaults& f) { f.position_offset(0) = 1.5; });
+  const auto measured = reaction_to(sim, [](sim::InjectedFaults& f) { f.position_offset(0) = 1.5; });
   EXPECT_EQ(sim.app().fault(), FaultReason::sensor_position_range);
   const std::uint32_t bound = cycles_of(p.safety.debounce_time, p);
   record("sensor_position_range", measured, bound);
@@ -181,7 +181,7 @@ TEST(AppSafety, OverTemperatureReachesTheSafeState) {
   HostSim sim;
   to_run(sim);
   const FirmwareParams& p = sim.app().active_parameters();
-  const auto measured = reaction_to(sim, [](board::host_sim::InjectedFaults& f) { f.temperature_offset(2) = 70.0; });
+  const auto measured = reaction_to(sim, [](sim::InjectedFaults& f) { f.temperature_offset(2) = 70.0; });
   EXPECT_EQ(sim.app().fault(), FaultReason::over_temperature);
   record("over_temperature", measured, cycles_of(p.safety.debounce_time, p));
   EXPECT_LE(measured, cycles_of(p.safety.debounce_time, p));
@@ -190,7 +190,7 @@ TEST(AppSafety, OverTemperatureReachesTheSafeState) {
 TEST(AppSafety, ImplausibleTemperatureIsASensorFault) {
   HostSim sim;
   to_run(sim);
-  (void)reaction_to(sim, [](board::host_sim::InjectedFaults& f) { f.temperature_offset(0) = -100.0; });
+  (void)reaction_to(sim, [](sim::InjectedFaults& f) { f.temperature_offset(0) = -100.0; });
   EXPECT_EQ(sim.app().fault(), FaultReason::sensor_temperature_range);
 }
 
