@@ -26,8 +26,8 @@
 
 #include <Eigen/Core>
 
-#include "board/sim/plant_io.hpp"
 #include "board/sim/finger_plant_host.hpp"
+#include "board/sim/plant_io.hpp"
 #include "drivers/flash/emulated_flash.hpp"
 #include "firmware/app/finger_app.hpp"
 #include "firmware/params/parameter_store.hpp"

@@ -24,9 +24,9 @@
 
 #include "board/qemu_common/app_loop.hpp"
 #include "board/qemu_common/icount.hpp"
-#include "board/sim/plant_io.hpp"
 #include "board/qemu_common/ram_flash.hpp"
 #include "board/sim/finger_plant.hpp"
+#include "board/sim/plant_io.hpp"
 #include "firmware/app/finger_app.hpp"
 #include "firmware/params/parameter_store.hpp"
 
