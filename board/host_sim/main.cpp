@@ -18,6 +18,7 @@
 
 #include "board/host_sim/host_sim.hpp"
 #include "board/sim/app_scenario.hpp"
+#include "board/sim/string_line_out.hpp"
 #include "control/fixed/fixed.hpp"
 
 namespace {
@@ -43,25 +44,6 @@ void report(const char* what, firmware::CommandResult r) {
     std::printf("# %s refused: %.*s\n", what, static_cast<int>(to_string(r.error).size()), to_string(r.error).data());
 }
 
-// The Out of put_app_scenario_line() on the host.
-struct LineOut {
-  std::string s;
-  LineOut& text(const char* t) {
-    s += t;
-    return *this;
-  }
-  LineOut& real(double v, int decimals) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-    s += buf;
-    return *this;
-  }
-  LineOut& dec(long long v) {
-    s += std::to_string(v);
-    return *this;
-  }
-};
-
 // The application scenario, the same script as on the emulated boards
 // (tests/target/test_app_scenario.cpp); scenario.compare.app.* compares.
 template <typename Scalar>
@@ -80,7 +62,7 @@ int run_app_steps(const Args& a) {
   bool meets = true;
   for (const bool flexion : {true, false}) {
     const sim::ScenarioMetrics& m = flexion ? r.flexion : r.abduction;
-    LineOut line;
+    sim::StringLineOut line;
     sim::put_app_scenario_line(line, flexion, scalar, m);
     std::printf("%s\n", line.s.c_str());
     meets = meets && sim::app_phase_meets_requirement(m);

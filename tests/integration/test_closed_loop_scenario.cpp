@@ -13,6 +13,7 @@
 #include <string>
 
 #include "board/sim/closed_loop_scenario.hpp"
+#include "board/sim/string_line_out.hpp"
 #include "host_tools/experiment/closed_loop.hpp"
 #include "host_tools/experiment/metrics.hpp"
 #include "tests/target/scenario_line.hpp"
@@ -22,30 +23,12 @@ namespace {
 namespace ex = phalanx::experiment;
 namespace sim = phalanx::sim;
 
-struct StringOut {  // the put_scenario_line sink on the host
-  std::string s;
-  StringOut& text(const char* t) {
-    s += t;
-    return *this;
-  }
-  StringOut& real(double v, int decimals) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.*f", decimals, v);
-    s += b;
-    return *this;
-  }
-  StringOut& dec(long long v) {
-    s += std::to_string(v);
-    return *this;
-  }
-};
-
 template <typename T>
 sim::ScenarioMetrics run(sim::StepAxis axis) {
   sim::StepScenario s;
   s.axis = axis;
   const sim::ScenarioMetrics m = sim::run_step_scenario<T>(s, sim::default_plant_params());
-  StringOut out;
+  sim::StringLineOut out;
   sim::put_scenario_line(out, axis, std::is_same_v<T, float> ? "float" : "q16", m);
   std::printf("%s\n", out.s.c_str());
   return m;
