@@ -3,20 +3,50 @@
 // references are moved away from the measured joint torque,
 //   theta_cmd_i = theta_ref_i - clamp(tau_f_i / k_i, +-max_deflection)
 // per joint (dist, abd, flex), with tau_f the measured joint torque through a
-// first-order low-pass (cut-off w_c, exact ZOH: tau_f += (1 - exp(-w_c ts))
+// first-order low-pass (cut-off w_i, exact ZOH: tau_f += (1 - exp(-w_i ts))
 // (tau - tau_f)). In steady state the finger behaves as a spring of stiffness
 // k_i about theta_ref_i (if the position loop is stiff).
+//
+// Virtual damping (issue 9). The deflection x_i = tau_f_i / k_i obeys
+// (k_i / w_i) xdot_i + k_i x_i = tau_i: the low-pass IS a spring-damper
+// admittance with damping k_i / w_i. With one fixed cut-off the damping
+// shrinks with k (50 rad/s: 0.02 N m s/rad at k = 1), and then the outer
+// loop through a gripping hand (stiffness k_e) has the gain k_e / |k + j w D|,
+// crossing 1 near w = k_e / D: far above the position loop's bandwidth (120
+// rad/s), whose lag (plus a period of drive delay) makes it oscillate. The
+// measured symptom on the default finger with a 50 N m/rad grip: a limit
+// cycle near the Nyquist rate (joint velocity 1 rad/s RMS, the drive
+// saturated) that pumps energy into the hand's damper for k <= 10, with or
+// without sensor noise or friction compensation. So the cut-off is
+//   w_i = min(k_i / damping, torque_cutoff):
+// a fixed virtual damping D keeps the crossover against a grip k_e at about
+// k_e / D whatever k is, and torque_cutoff stays the noise filter of the
+// stiff settings (from k = D x torque_cutoff up nothing changes). Measured
+// on the default finger (realistic drive, 0.005 N m torque noise, 50 N m/rad
+// grip, k = 0.5 .. 100): D = 0.25 oscillates for k <= 5, 0.35 is marginal
+// (the noise-driven motion returns a few mJ to the hand), 0.5 and up are
+// passive; the default 0.7 N m s/rad is twice the onset. A stiffer
+// environment needs D in proportion (the crossover is k_e / D).
+// damping = 0 gives the fixed cut-off of before.
+// The price: a soft setting settles in free space with the time constant
+// D / k (0.7 s at k = 1), as a real spring-damper of those values would.
 //
 // Low stiffness amplifies torque-sensor noise into the reference: noise
 // sigma_tau gives a position reference noise of sigma_tau / k times the
 // filter's noise bandwidth factor sqrt((1 - a) / (1 + a)) ~ sqrt(w_c ts / 2)
-// (at 50 rad/s, 1 kHz: 0.16). Report the range that the hand tolerates; the
+// (at 50 rad/s, 1 kHz: 0.16; with the damping, w_i = k / D, the reference
+// noise is sigma_tau sqrt(ts / (2 D k))). Report the range that the hand tolerates; the
 // parameter range here (0.05 .. 1000 N m/rad) only bounds the arithmetic.
 //
 // With the admittance disabled the filter still runs (so enabling it does not
 // start from a stale torque) and update() returns theta_ref unchanged.
 // Fixed point: 1/k <= 20 rad/(N m); the deflection error is about
-// |tau| * 2^-17 rad from the rounding of 1/k, plus one LSB.
+// |tau| * 2^-17 rad from the rounding of 1/k, plus one LSB. The filter
+// coefficient 1 - exp(-w_i ts) must hold within 1 % (alpha_rel_tol): its
+// rounding is an error of the same size in the rendered damping D (or the
+// noise cut-off), which is chosen with a factor of 2 of margin, not in the
+// stiffness k; at 1 kHz that is w_i >= 0.76 rad/s (k >= 0.53 N m/rad at the
+// default damping; float has no such bound).
 #include "control/finger/finger_types.hpp"
 #include "control/limits/representable.hpp"
 #include "control/params/param.hpp"
@@ -29,7 +59,8 @@ struct AdmittanceConfig {
   float stiffness_abd = 5.0F;     // N m/rad
   float stiffness_flex = 5.0F;    // N m/rad
   float stiffness_dist = 5.0F;    // N m/rad
-  float torque_cutoff = 50.0F;    // rad/s, low-pass on the measured torque
+  float torque_cutoff = 50.0F;    // rad/s, low-pass on the measured torque (the most it may be)
+  float damping = 0.7F;           // N m s/rad, virtual damping: cut-off min(k / damping, torque_cutoff)
   float sample_period = 1.0e-3F;  // s
   float max_deflection = 0.35F;   // rad
 
@@ -43,6 +74,9 @@ struct AdmittanceConfig {
       self.torque_cutoff);
     v(ParamMeta{"sample_period", "s", 1.0e-5F, 0.1F, "period of update()"}, self.sample_period);
     v(ParamMeta{"max_deflection", "rad", 0.0F, 1.0F, "largest reference deflection per joint"}, self.max_deflection);
+    // Last in the group: the sub-indices before it stay those of schema 4.
+    v(ParamMeta{"damping", "N m s/rad", 0.0F, 100.0F, "virtual damping per joint (0: the cut-off is torque_cutoff)"},
+      self.damping);
   }
 
   [[nodiscard]] Validation validate() const {
@@ -60,16 +94,36 @@ class Admittance {
  public:
   Admittance() { (void)configure(AdmittanceConfig{}); }
 
+  /// Relative tolerance of the filter coefficient (see the top of the file).
+  static constexpr float alpha_rel_tol = 1.0e-2F;
+
+  /// The cut-off of joint i's filter (rad/s): min(k / damping, torque_cutoff).
+  [[nodiscard]] static float cutoff(const AdmittanceConfig& cfg, float stiffness) {
+    return cfg.damping > 0.0F ? math::min(stiffness / cfg.damping, cfg.torque_cutoff) : cfg.torque_cutoff;
+  }
+
   /// Coefficients only; the filter state is kept. On failure nothing changes.
   Validation configure(const AdmittanceConfig& cfg) {
     const Validation r = cfg.validate();
     if (!r.ok()) return r;
-    const float alpha = -std::expm1(-cfg.torque_cutoff * cfg.sample_period);
-    if (!detail::representable<T>(alpha)) {
-      return Validation::fail("torque_cutoff", "torque_cutoff * sample_period too small for the fixed-point format");
+    const float k[3] = {cfg.stiffness_dist, cfg.stiffness_abd, cfg.stiffness_flex};
+    constexpr const char* k_name[3] = {"stiffness_dist", "stiffness_abd", "stiffness_flex"};
+    Vec3<T> alpha;
+    for (int i = 0; i < 3; ++i) {
+      const float wi = cutoff(cfg, k[i]);
+      const float a = -std::expm1(-wi * cfg.sample_period);
+      if (!detail::representable<T>(a, alpha_rel_tol)) {
+        if (wi < cfg.torque_cutoff) {
+          return Validation::fail(k_name[i],
+                                  "stiffness / damping * sample_period too small for the fixed-point format (raise "
+                                  "the stiffness or lower damping)");
+        }
+        return Validation::fail("torque_cutoff", "torque_cutoff * sample_period too small for the fixed-point format");
+      }
+      alpha(i) = T(a);
     }
     enabled_ = cfg.enabled;
-    alpha_ = T(alpha);
+    alpha_ = alpha;
     compliance_ = Vec3<T>(T(1.0F / cfg.stiffness_dist), T(1.0F / cfg.stiffness_abd), T(1.0F / cfg.stiffness_flex));
     max_deflection_ = T(cfg.max_deflection);
     return Validation::pass();
@@ -85,7 +139,7 @@ class Admittance {
     Vec3<T> out = theta_ref;
     const T lo = -max_deflection_;
     for (int i = 0; i < 3; ++i) {
-      tau_f_(i) = tau_f_(i) + alpha_ * (tau_joint_measured(i) - tau_f_(i));
+      tau_f_(i) = tau_f_(i) + alpha_(i) * (tau_joint_measured(i) - tau_f_(i));
       if (enabled_) out(i) = theta_ref(i) - math::clamp(T(tau_f_(i) * compliance_(i)), lo, max_deflection_);
     }
     return out;
@@ -96,7 +150,7 @@ class Admittance {
 
  private:
   bool enabled_ = false;
-  T alpha_ = T(0);
+  Vec3<T> alpha_ = Vec3<T>::Zero();       // per joint (dist, abd, flex)
   Vec3<T> compliance_ = Vec3<T>::Zero();  // 1/k per joint (dist, abd, flex)
   T max_deflection_ = T(0);
   Vec3<T> tau_f_ = Vec3<T>::Zero();

@@ -15,6 +15,7 @@ AdmittanceConfig cfg() {
   c.stiffness_abd = 5.0F;
   c.stiffness_flex = 10.0F;
   c.torque_cutoff = 50.0F;
+  c.damping = 0.0F;  // the fixed cut-off (the damping has its own tests)
   c.sample_period = 1.0e-3F;
   c.max_deflection = 0.35F;
   return c;
@@ -100,6 +101,33 @@ TYPED_TEST(AdmittanceTest, ResetClearsTheFilter) {
   EXPECT_EQ(out, Vec3<T>::Zero());
 }
 
+// The virtual damping D (issue 9): joint i's filter has the cut-off
+// min(k_i / D, torque_cutoff), i.e. the deflection x obeys D xdot + k x = tau
+// until the noise cut-off takes over.
+TYPED_TEST(AdmittanceTest, DampingSetsEachJointsCutoff) {
+  using T = TypeParam;
+  auto c = cfg();            // k = 4 (dist), 5 (abd), 10 (flex)
+  c.damping = 0.4F;          // cut-offs 10, 12.5 and 25 rad/s
+  c.stiffness_flex = 40.0F;  // 100 rad/s: capped at torque_cutoff, 50 rad/s
+  auto a = this->make(c);
+  const Vec3<T> ref = Vec3<T>::Zero();
+  const Vec3<T> tau(S<T>(1.0), S<T>(1.0), S<T>(1.0));
+  const double w[3] = {10.0, 12.5, 50.0};
+  for (int k = 1; k <= 200; ++k) {
+    (void)a.update(ref, tau);
+    for (int i = 0; i < 3; ++i) {
+      const double filt = 1.0 - std::exp(-w[i] * 1.0e-3 * k);
+      ASSERT_NEAR(D(a.filtered_torque()(i)), filt, tol<T>(1e-5, 3e-3)) << "joint " << i << " step " << k;
+    }
+  }
+  // The same torque with the fixed cut-off is filtered at 50 rad/s on every joint.
+  c.damping = 0.0F;
+  ASSERT_TRUE(a.configure(c).ok());
+  a.reset();
+  (void)a.update(ref, tau);
+  EXPECT_NEAR(D(a.filtered_torque()(0)), 1.0 - std::exp(-0.05), tol<T>(1e-6, 1e-4));
+}
+
 TEST(AdmittanceConfig, Validation) {
   EXPECT_TRUE(AdmittanceConfig{}.validate().ok());
   AdmittanceConfig c = cfg();
@@ -115,9 +143,23 @@ TEST(AdmittanceConfig, Validation) {
   c.max_deflection = -0.1F;
   EXPECT_EQ(c.validate().field, "max_deflection");
   c = cfg();
-  c.torque_cutoff = 1.0F;  // 1 - a = 1e-3: fine in float, too coarse in Q16
+  c.torque_cutoff = 0.5F;  // a = 5e-4 (33 raw steps): fine in float, not within 1 % in Q16
   Admittance<float> af;
   Admittance<Q16> aq;
   EXPECT_TRUE(af.configure(c).ok());
   EXPECT_EQ(aq.configure(c).field, "torque_cutoff");
+  c = cfg();
+  c.damping = -0.1F;
+  EXPECT_EQ(c.validate().field, "damping");
+  // k / D = 0.5 rad/s: 1 - a = 5e-4 holds in float, not within 1 % in Q16;
+  // the refusal names the joint's stiffness, and nothing changes.
+  c = cfg();
+  c.damping = 0.7F;
+  c.stiffness_abd = 0.35F;
+  EXPECT_TRUE(af.configure(c).ok());
+  const AdmittanceConfig before = cfg();
+  ASSERT_TRUE(aq.configure(before).ok());
+  EXPECT_EQ(aq.configure(c).field, "stiffness_abd");
+  c.stiffness_abd = 1.0F;  // 1.43 rad/s: fits
+  EXPECT_TRUE(aq.configure(c).ok());
 }

@@ -108,32 +108,57 @@ TEST(AdmittanceStudy, TheRangeIsTheContiguousGoodRunAroundTheDefault) {
   EXPECT_FALSE(s.range_found);
 }
 
+// The gate of issue 9's admittance item: on the default finger (realistic
+// drive, the torque sensor noise on) every stiffness from 1 to 50 N m/rad is
+// stable, passive, unsaturated and renders its stiffness within 5 %, and the
+// range found around the default covers 1 .. 50. Measured with the virtual
+// damping (0.7 N m s/rad, control/admittance/admittance.hpp), float: error
+// -2.2 % (k 1), +0.4 (2), +0.3 (5), -0.2 (10), -0.0 (50), all passive.
+// Without it (damping 0: the fixed 50 rad/s cut-off) k = 1 .. 10 oscillate
+// and are not passive (the next test).
 TEST(AdmittanceStudy, ClosedLoopOnTheDefaultFingerWithSensorNoise) {
   ex::AdmittanceStudyOptions o;
-  o.stiffness_nm_per_rad = {1.0, 5.0, 50.0};
+  o.stiffness_nm_per_rad = {1.0, 2.0, 5.0, 10.0, 50.0};
   const phalanx::sim::PlantParams plant = phalanx::sim::realistic_plant_params();
   ASSERT_GT(plant.sensors.torque_noise_std, 0.0);
   const phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults();
+  ASSERT_GT(base.admittance.damping, 0.0F);
   const ex::AdmittanceStudy st = ex::run_admittance_study(
       o, [&](const ex::RunSpec& s) { return ex::run_closed_loop(s, plant, base); }, 2, plant.sensors.torque_noise_std);
-  ASSERT_EQ(st.sweep.size(), 3U);
+  ASSERT_EQ(st.sweep.size(), 5U);
+  constexpr double kMaxErrorPct = 5.0;
   for (const ex::AdmittancePoint& p : st.sweep) {
     ASSERT_TRUE(p.ran) << p.error;
+    std::printf("k %g: realised %.4f (%+.2f %%), passive %d, stable %d, saturated %d, min W %.5f J, max W %.5f J\n",
+                p.stiffness_nm_per_rad, p.realised_stiffness_nm_per_rad, p.stiffness_error_pct, p.passive ? 1 : 0,
+                p.stable ? 1 : 0, p.saturated ? 1 : 0, p.min_energy_j, p.max_energy_j);
     EXPECT_TRUE(p.stable) << "k " << p.stiffness_nm_per_rad << ": ripple " << p.hold_ripple_deg;
-    // The finger gives way by what the set stiffness says, within 15 % from
-    // the default 5 N m/rad up (measured -9.0 % at 5, +0.04 % at 50). At
-    // k = 1 it does not: +73.5 % with the saturation scheme of 8c17999
-    // (-5.6 % before it); printed, not asserted.
-    if (p.stiffness_nm_per_rad >= o.default_stiffness_nm_per_rad) {
-      EXPECT_LT(std::abs(p.stiffness_error_pct), 15.0) << "k " << p.stiffness_nm_per_rad;
-    }
-    // Passivity is reported, not asserted here: measured in this session,
-    // k = 1 and 5 are NOT passive by the criterion with the sensor noise on
-    // (min W -0.78 and -2.0 J: the finger feeds energy into the hand's damper),
-    // k = 50 is (see the experiment's report).
-    std::printf("k %g: passive %d, min W %.4f J, max W %.4f J, error %.2f %%\n", p.stiffness_nm_per_rad,
-                p.passive ? 1 : 0, p.min_energy_j, p.max_energy_j, p.stiffness_error_pct);
+    EXPECT_TRUE(p.passive) << "k " << p.stiffness_nm_per_rad << ": min W " << p.min_energy_j;
+    EXPECT_FALSE(p.saturated) << "k " << p.stiffness_nm_per_rad;
+    EXPECT_LT(std::abs(p.stiffness_error_pct), kMaxErrorPct) << "k " << p.stiffness_nm_per_rad;
   }
+  ASSERT_TRUE(st.range_found);
+  EXPECT_LE(st.range_min_nm_per_rad, 1.0);
+  EXPECT_GE(st.range_max_nm_per_rad, 50.0);
   ASSERT_TRUE(st.push_fixed.ran) << st.push_fixed.error;
-  EXPECT_NEAR(st.push_fixed.deflection_deg, st.sweep[1].deflection_deg, 0.05);
+  EXPECT_TRUE(st.push_fixed.passive);
+  EXPECT_NEAR(st.push_fixed.deflection_deg, st.sweep[2].deflection_deg, 0.05);
+}
+
+// The criterion can fail on the real loop: the fixed cut-off of before
+// (damping 0) against the same grip. Measured: k = 1 and 5 limit-cycle near
+// the Nyquist rate, the drive saturated, min W -0.78 and -2.0 J.
+TEST(AdmittanceStudy, WithoutTheVirtualDampingSoftSettingsAreNotPassive) {
+  ex::AdmittanceStudyOptions o;
+  o.stiffness_nm_per_rad = {1.0, 5.0};
+  const phalanx::sim::PlantParams plant = phalanx::sim::realistic_plant_params();
+  phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults();
+  base.admittance.damping = 0.0F;
+  const ex::AdmittanceStudy st = ex::run_admittance_study(
+      o, [&](const ex::RunSpec& s) { return ex::run_closed_loop(s, plant, base); }, 2, plant.sensors.torque_noise_std);
+  for (const ex::AdmittancePoint& p : st.sweep) {
+    ASSERT_TRUE(p.ran) << p.error;
+    EXPECT_FALSE(p.passive) << "k " << p.stiffness_nm_per_rad;
+  }
+  EXPECT_FALSE(st.range_found);
 }
