@@ -22,12 +22,15 @@
 // reference adds to e; at the default tuning the experiment's large-move
 // runs measure it (tests/integration/test_large_moves.cpp).
 //
-// Where: before the controller, by whoever produces references (the
-// experiment's closed loop; the firmware's reference input is the next user).
+// Where: before the controller, by whoever produces references: the
+// firmware's run mode after its reference stream (firmware/app/finger_app.hpp,
+// "Reference shaping"), and the large-move tests.
 // It is not inside FingerController::step, to keep the finger step's M4
 // budget (<= 1000 instructions) for the controller proper.
 //
 // Real-time safe: no heap, no exceptions, bounded work.
+#include <type_traits>
+
 #include "control/finger/finger_types.hpp"
 #include "control/limits/representable.hpp"
 #include "control/params/param.hpp"
@@ -36,6 +39,7 @@
 namespace phalanx::control {
 
 inline constexpr float kReachRelTol = 1.0e-2F;
+inline constexpr float kMinReachSteps = 20.0F;  // raw steps per period: at most 5 % slow
 
 struct ReferenceRateLimiterConfig {
   float velocity_max = 6.3F;      // rad/s per joint (JointLimitsConfig's default, ~360 deg/s)
@@ -58,13 +62,20 @@ class ReferenceRateLimiter {
   /// On failure nothing changes.
   Validation configure(const ReferenceRateLimiterConfig& cfg) {
     if (const auto v = cfg.validate(); !v.ok()) return v;
-    // The reach per period is a speed limit, not a filter coefficient: held
-    // within 1 % (in Q15.16 at least 50 raw steps, 0.76 mrad per period).
+    // The reach per period is a speed limit, not a filter coefficient: it is
+    // rounded towards zero, so that the limited reference is never faster
+    // than velocity_max (the safety monitor trips at a tolerance above it),
+    // and it may be up to one raw step (5 % at kMinReachSteps) slower (a large move takes that much
+    // longer; nothing else changes). In Q15.16 that needs at least 20 raw
+    // steps per period (0.31 mrad): velocity_max >= 0.31 rad/s at 1 kHz,
+    // 3.1 rad/s at 10 kHz (the default 6.3 rad/s there is 41 steps, 0.7 %
+    // slow). The velocity feed-forward is held within 1 % (kReachRelTol).
     const float reach = cfg.velocity_max * cfg.sample_period;
-    if (!detail::representable<T>(reach, kReachRelTol) || !detail::representable<T>(cfg.velocity_max, kReachRelTol)) {
-      return Validation::fail("velocity_max", "reach per period too fine for the fixed-point format (within 1 %)");
+    if (!(reach >= kMinReachSteps * resolution()) || !detail::representable<T>(cfg.velocity_max, kReachRelTol)) {
+      return Validation::fail(
+          "velocity_max", "reach per period too fine for the fixed-point format (under 20 raw steps: over 5 % slow)");
     }
-    reach_ = T(reach);
+    reach_ = round_towards_zero(reach);
     velocity_max_ = T(cfg.velocity_max);
     return Validation::pass();
   }
@@ -94,6 +105,24 @@ class ReferenceRateLimiter {
   [[nodiscard]] const Vec3<T>& position() const { return theta_; }
 
  private:
+  /// The scalar's step (0 for float: any reach fits).
+  static float resolution() {
+    if constexpr (std::is_floating_point_v<T>) {
+      return 0.0F;
+    } else {
+      return static_cast<float>(T::epsilon());
+    }
+  }
+
+  /// x in T, never larger in magnitude than x (x >= 0 here).
+  static T round_towards_zero(float x) {
+    T r = T(x);
+    if constexpr (!std::is_floating_point_v<T>) {
+      if (static_cast<float>(r) > x) r = r - T::epsilon();
+    }
+    return r;
+  }
+
   T reach_ = T(0);
   T velocity_max_ = T(0);
   Vec3<T> theta_ = Vec3<T>::Zero();

@@ -22,12 +22,36 @@
 //   4. the safety checks (safety.hpp) -> fault (latched, with a reason);
 //   5. the mode's step: boot / idle / fault: the safe state (outputs off);
 //      run: the reference between stream samples (reference_stream.hpp),
-//      then controller.step(reference, sample) -> duties; identify:
+//      rate-limited to limits.velocity_max (reference_rate_limiter.hpp: a
+//      step command is approached along a ramp, see "Reference shaping"
+//      below), then controller.step(reference, sample) -> duties; identify:
 //      identification step -> duties;
 //   6. the telemetry snapshot.
 // Bounded, allocation-free; the only non-constant-time part is step 2 when a
 // new set arrives (FingerController::configure copies the controller: about
 // its size in stack).
+//
+// Reference shaping (issue 9, large moves): a set_reference that is a
+// single command (not a stream sample, or the first of one) would reach the
+// controller as a step, and a step kicks the FRS observers by K w2 2 d theta
+// (reference_rate_limiter.hpp): in Q16 steps above about 14 deg clip. So
+// every run reference passes a slew-rate limiter at limits.velocity_max, the
+// speed the joint may have anyway (a command asking for more is refused and
+// the safety monitor trips at velocity_tolerance x it): a step becomes a
+// ramp at velocity_max with that velocity as feed-forward; a stream (already
+// never faster: reference_stream.hpp) and a trajectory within the limit pass
+// through unchanged. The limiter starts where run starts (the held pose).
+// It is outside FingerController::step (the controller's M4 budget), and the
+// safety monitor still checks the measured velocity: shaping the reference
+// does not replace supervising the joint (a push or a fault can still drive
+// it too fast; tests/firmware/test_app_safety.cpp).
+// The margin: the finger lags the ramp's start and catches up a little
+// faster than the ramp (measured on the default thumb, host simulation: 18 %
+// over velocity_max at 1 rad/s, 13 % at 2 rad/s; at 6.3 rad/s the drive
+// cannot reach it). At 0.5 rad/s, where stiction dominates, it is 26 %, more
+// than the default velocity_tolerance (1.25): such a low velocity_max needs a
+// larger tolerance (an acceleration limit in the shaper would remove the
+// overshoot; not done).
 //
 // Commands: submit() checks the command against the mode the loop last
 // published and the last committed parameter set, and queues it if it
@@ -41,6 +65,7 @@
 
 #include "control/finger/finger_controller.hpp"
 #include "control/kinematics/finger_kinematics.hpp"
+#include "control/trajectory/reference_rate_limiter.hpp"
 #include "firmware/app/commands.hpp"
 #include "firmware/app/finger_params.hpp"
 #include "firmware/app/io.hpp"
@@ -149,7 +174,9 @@ class FingerApp {
     bool drive = false;
     switch (mode_) {
       case Mode::run: {
-        reference_ = stream_.step();  // between the references of a stream: reference_stream.hpp
+        // Between the references of a stream (reference_stream.hpp), then no
+        // faster than limits.velocity_max (see "Reference shaping").
+        reference_ = limiter_.update(stream_.step());
         const control::FingerCommand<Scalar> cmd = controller_.step(reference_, sample_.m);
         duty = cmd.pwm;
         drive = true;
@@ -224,6 +251,7 @@ class FingerApp {
   [[nodiscard]] const FirmwareParams& active_parameters() const { return handover_.active(); }
   [[nodiscard]] bool outputs_enabled() const { return outputs_enabled_; }
   [[nodiscard]] const control::FingerReference<Scalar>& reference() const { return reference_; }
+  [[nodiscard]] const control::FingerController<Scalar>& controller() const { return controller_; }
   [[nodiscard]] std::uint32_t period_us() const { return period_us_; }
 
  private:
@@ -323,6 +351,7 @@ class FingerApp {
         reference_ = control::FingerReference<Scalar>{};
         reference_.theta = limits_.clamp_reference(control::motor_to_joint(sample_.m.q));
         stream_.reset(reference_.theta);
+        limiter_.reset(reference_.theta);
         break;
       }
       case Mode::identify:
@@ -357,9 +386,13 @@ class FingerApp {
     control::FingerController<Scalar> ctrl;
     SafetyMonitor<Scalar> safety;
     control::JointLimits<Scalar> limits;
+    control::ReferenceRateLimiter<Scalar> limiter;
+    control::ReferenceRateLimiterConfig lc;
+    lc.velocity_max = p.controller.limits.velocity_max;
+    lc.sample_period = period;
     bool ok = ctrl.configure(p.controller).ok() &&
               safety.configure(p.safety, p.controller.limits, p.controller.actuator, period).ok() &&
-              limits.configure(p.controller.limits).ok();
+              limits.configure(p.controller.limits).ok() && limiter.configure(lc).ok();
     if (ok) ok = identification_config_ok(p);
     if (!ok) {
       configured_ = true;
@@ -369,6 +402,8 @@ class FingerApp {
     controller_ = ctrl;
     safety_ = safety;
     limits_ = limits;
+    limiter.reset(limiter_.position());  // a running ramp continues from where it is, at the new limit
+    limiter_ = limiter;
     (void)identification_.configure(p.identify, p.controller.actuator, p.controller.limits, period);
     // A stream pauses at most the command timeout in run (reference_stream.hpp).
     stream_.configure(static_cast<std::uint32_t>(p.safety.heartbeat_timeout * p.loop.rate_hz + 0.5F), p.loop.rate_hz,
@@ -436,6 +471,7 @@ class FingerApp {
   Vec3 last_duty_ = Vec3::Zero();
   control::FingerReference<Scalar> reference_{};
   ReferenceStream<Scalar> stream_;
+  control::ReferenceRateLimiter<Scalar> limiter_;
   control::FingerController<Scalar> controller_;
   control::JointLimits<Scalar> limits_;
   SafetyMonitor<Scalar> safety_;

@@ -28,7 +28,9 @@
 // A reference that arrives more than `max_gap_cycles` after the previous
 // one (safety.heartbeat_timeout: in run no stream can pause longer without
 // a heartbeat, so such a reference is a single command, not a stream
-// sample) is taken as a step, as before this stream existed. A reference
+// sample) is taken as a step, as before this stream existed (the
+// application's rate limiter after the stream then ramps it at velocity_max:
+// finger_app.hpp, "Reference shaping"). A reference
 // with a non-zero velocity is taken exactly as given: its sender shapes the
 // trajectory itself.
 //

@@ -70,3 +70,35 @@ TEST(RateLimiterQ16, ReachTooFineIsRefused) {
   ReferenceRateLimiter<float> f;
   EXPECT_TRUE(f.configure(c).ok());
 }
+
+// The reach is rounded towards zero: the limited reference is never faster
+// than velocity_max (the safety monitor trips at a tolerance above it), at
+// most 5 % slower. At 10 kHz the default 6.3 rad/s is 41.3 raw steps per
+// period in Q15.16: accepted (it was refused by a 1 % nearest-rounding rule,
+// which would have failed the whole parameter set of a Q16 finger at 10 kHz).
+TEST(RateLimiterQ16, ReachIsRoundedTowardsZero) {
+  using Q16 = phalanx::fixed::Q16;
+  for (const float period : {1.0e-3F, 1.0e-4F}) {
+    ReferenceRateLimiter<Q16> lim;
+    ReferenceRateLimiterConfig c;
+    c.sample_period = period;
+    ASSERT_TRUE(lim.configure(c).ok()) << period;
+    lim.reset(Vec3<Q16>::Zero());
+    FingerReference<Q16> ref;
+    ref.theta = Vec3<Q16>(Q16(1.0F), Q16(-1.0F), Q16(0.0F));
+    const FingerReference<Q16> out = lim.update(ref);
+    const double reach = static_cast<double>(c.velocity_max) * static_cast<double>(period);
+    EXPECT_LE(D(out.theta(0)), reach) << period;
+    EXPECT_GE(D(out.theta(0)), 0.95 * reach) << period;
+    EXPECT_GT(D(out.theta(0)), reach - std::ldexp(1.0, -16)) << period;  // one raw step at most
+    EXPECT_EQ(out.theta(1), -out.theta(0));
+  }
+  // 20 raw steps per period is the finest accepted: 3.0 rad/s at 10 kHz is 19.7.
+  ReferenceRateLimiter<Q16> lim;
+  ReferenceRateLimiterConfig c;
+  c.sample_period = 1.0e-4F;
+  c.velocity_max = 3.0F;
+  EXPECT_EQ(lim.configure(c).field, "velocity_max");
+  c.velocity_max = 3.2F;
+  EXPECT_TRUE(lim.configure(c).ok());
+}

@@ -4,6 +4,7 @@
 // stdout) for the record.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -116,19 +117,29 @@ TEST(AppSafety, JointLimitViolationReachesTheSafeState) {
   EXPECT_LE(measured, bound);
 }
 
-// Velocity limit: a low velocity_max and a big step.
+// Velocity limit. What the safety function must do: when the MEASURED joint
+// velocity exceeds velocity_max x velocity_tolerance for longer than the
+// debounce, reach the safe state, whatever moves the joint. A reference
+// step no longer does (run references are rate-limited to velocity_max,
+// finger_app.hpp "Reference shaping": the next test), so the violation comes
+// from outside, as a collision or a hand yanking the finger would: a push on
+// the flexion joint beyond what the motors hold, with the finger holding its
+// pose in run. (The torque checks are widened so that the push itself does
+// not trip torque_limit first, as in the joint-limit test.)
 TEST(AppSafety, VelocityLimitViolationReachesTheSafeState) {
   HostSim sim;
   (void)sim.boot();
   FirmwareParams p{};
   p.controller.limits.velocity_max = 0.5F;
+  p.safety.torque_tolerance = 4.0F;
+  p.safety.torque_sensor_range = 20.0F;
   ASSERT_TRUE(sim.store(p).ok());
   (void)sim.power_cycle();
   sim.set_keepalive(5);
   ASSERT_TRUE(sim.submit(Command::set_mode(Mode::run)).ok());
   sim.run(20);
-  const auto th = sim.plant().truth().theta;
-  ASSERT_TRUE(sim.submit(Command::reference(static_cast<float>(th(0)), 0.0F, static_cast<float>(th(2)) + 0.4F)).ok());
+  ASSERT_EQ(sim.app().mode(), Mode::run);
+  sim.plant().set_external_torque(Eigen::Vector3d(0.0, 0.0, 7.0));
   const double vmax = static_cast<double>(p.controller.limits.velocity_max * p.safety.velocity_tolerance);
   std::int64_t first = -1;
   std::uint64_t k = 0;
@@ -144,6 +155,52 @@ TEST(AppSafety, VelocityLimitViolationReachesTheSafeState) {
   const std::uint32_t bound = cycles_of(p.safety.debounce_time, p);
   record("velocity_limit", measured, bound);
   EXPECT_LE(measured, bound);
+}
+
+// The shaping half: a big step command (0.4 rad of flexion at velocity_max
+// 1 rad/s, a jump the finger would follow far too fast) is a ramp at
+// velocity_max: the application's reference never moves faster than the
+// limit, the measured velocity stays under velocity_max x velocity_tolerance,
+// nothing faults, and the finger arrives. Measured: the finger lags the
+// ramp's start and catches up at up to 1.18 rad/s (18 % over; 13 % at
+// 2 rad/s; at 0.5 rad/s, where stiction dominates, 26 %: more than the
+// default tolerance of 25 %, see finger_app.hpp). Without the limiter the
+// same step faults with velocity_limit in its seventh cycle.
+TEST(AppSafety, AStepCommandIsRampedAtTheVelocityLimitAndDoesNotTrip) {
+  HostSim sim;
+  (void)sim.boot();
+  FirmwareParams p{};
+  p.controller.limits.velocity_max = 1.0F;
+  const double step = 0.4;  // rad
+  ASSERT_TRUE(sim.store(p).ok());
+  (void)sim.power_cycle();
+  sim.set_keepalive(5);
+  ASSERT_TRUE(sim.submit(Command::set_mode(Mode::run)).ok());
+  sim.run(20);
+  const auto th = sim.plant().truth().theta;
+  const double target = th(2) + step;
+  ASSERT_TRUE(sim.submit(Command::reference(static_cast<float>(th(0)), 0.0F, static_cast<float>(target))).ok());
+  const double v_ref_max = static_cast<double>(p.controller.limits.velocity_max);
+  const double v_trip = v_ref_max * static_cast<double>(p.safety.velocity_tolerance);
+  const double rate = static_cast<double>(p.loop.rate_hz);
+  double prev = static_cast<double>(sim.app().reference().theta(2));
+  double ref_speed = 0;
+  double measured_speed = 0;
+  const auto cycles = static_cast<int>(1.5 * step / v_ref_max * rate);  // the ramp takes 0.4 s; 0.6 s
+  for (int k = 0; k < cycles; ++k) {
+    sim.cycle();
+    ASSERT_EQ(sim.app().mode(), Mode::run) << "cycle " << k << ": " << to_string(sim.app().fault());
+    const double r = static_cast<double>(sim.app().reference().theta(2));
+    ref_speed = std::max(ref_speed, std::abs(r - prev) * rate);
+    prev = r;
+    measured_speed = std::max(measured_speed, control::motor_to_joint(sim.plant().sense().qdot).cwiseAbs().maxCoeff());
+  }
+  std::printf(
+      "[shaping] %.1f rad step at velocity_max %.2f rad/s: reference speed %.4f, measured %.4f (trips at %.4f)\n", step,
+      v_ref_max, ref_speed, measured_speed, v_trip);
+  EXPECT_LE(ref_speed, v_ref_max * (1.0 + 1e-4));
+  EXPECT_LT(measured_speed, v_trip);
+  EXPECT_NEAR(sim.plant().truth().theta(2), target, 0.2 * 3.14159265358979 / 180.0);
 }
 
 /// Injects a sensor fault before a cycle; returns the periods from the first

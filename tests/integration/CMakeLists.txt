@@ -10,10 +10,11 @@ phalanx_add_test(integration_closed_loop SOURCES test_closed_loop_requirements.c
   LIBS phalanx_experiment LABELS integration)
 phalanx_add_test(integration_closed_loop_scenario SOURCES test_closed_loop_scenario.cpp
   LIBS phalanx_experiment LABELS integration)
-# Issue 9: 20/45/70 deg flexion steps and the abduction sweep in Q16 through
-# the reference rate limiter: no observer clipping, the finger arrives.
+# Issue 9: 20/45/70/75 deg flexion steps and the abduction sweep in Q16 through
+# the reference rate limiter, alone and inside the finger application (its
+# reference path): no observer clipping, the finger arrives.
 phalanx_add_test(integration_large_moves SOURCES test_large_moves.cpp
-  LIBS phalanx_experiment LABELS integration)
+  LIBS phalanx_experiment phalanx_host_sim LABELS integration)
 # The same scenario's metrics on the emulated boards against this build's
 # (tests/target/compare_scenario.sh): runs the images of the cross trees
 # (build/qemu-m4: float on the M4, build/qemu-m3: Q16 on the M3); skipped

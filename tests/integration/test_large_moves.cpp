@@ -11,12 +11,21 @@
 // And that the test can fail: the same 20 deg step without the limiter would
 // need an increment beyond the Q16 range (measured on the float build, which
 // does not clip).
+//
+// The same moves through the firmware (LargeMovesThroughTheFirmware): the
+// whole finger application on the host simulation, each move a single
+// set_reference step command, so the firmware's own reference path (the
+// stream and the rate limiter, finger_app.hpp "Reference shaping") shapes
+// them. Asserted per run: no fault, the application's reference never moves
+// faster than limits.velocity_max, the same observer bounds, and the finger
+// arrives. Plus the full 0 -> 75 deg flexion range (the brief's 75 deg step).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "board/host_sim/host_sim.hpp"
 #include "board/sim/finger_plant_host.hpp"
 #include "board/sim/thumb_controller_defaults.hpp"
 #include "control/finger/bandwidth_tuning.hpp"
@@ -121,10 +130,8 @@ Peaks run(const Move& mv, bool limited) {
 }
 
 const Move kMoves[] = {
-    {"flex_2_22", 0, 2, 0, 22},
-    {"flex_2_47", 0, 2, 0, 47},
-    {"flex_2_72", 0, 2, 0, 72},
-    {"abd_sweep", -18, 30, 18, 30},
+    {"flex_2_22", 0, 2, 0, 22},     {"flex_2_47", 0, 2, 0, 47}, {"flex_2_72", 0, 2, 0, 72},
+    {"abd_sweep", -18, 30, 18, 30}, {"flex_0_75", 0, 0, 0, 75},
 };
 
 template <typename T>
@@ -147,6 +154,91 @@ TYPED_TEST(LargeMoves, NoClippingAndTheFingerArrives) {
     std::printf("large move %-10s %s: increment %.0f, k e %.0f, d_hat %.0f (of %.0f); error out %.4f back %.4f deg\n",
                 mv.name, std::is_same_v<T, float> ? "float" : "q16  ", p.increment, p.ke, p.d_hat, kQ16Max,
                 p.err_out_deg, p.err_back_deg);
+    EXPECT_LT(p.increment, kHeadroom * kQ16Max);
+    EXPECT_LT(p.ke, kHeadroom * kQ16Max);
+    EXPECT_LT(p.d_hat, kHeadroom * kQ16Max);
+    EXPECT_LT(p.err_out_deg, kArrive_deg);
+    EXPECT_LT(p.err_back_deg, kArrive_deg);
+  }
+}
+
+// One move through the finger application (see the top of the file).
+template <typename T>
+Peaks run_firmware(const Move& mv, double& ref_speed_max) {
+  board::host_sim::HostSimOptions o;
+  o.start_theta = Eigen::Vector3d(20 * kDeg, mv.abd_from * kDeg, mv.flex_from * kDeg);
+  board::host_sim::BasicHostSim<T> sim(o);
+  (void)sim.boot();
+  firmware::FirmwareParams p{};
+  p.controller = control::tune_for_bandwidth(sim::thumb_controller_defaults(), control::BandwidthTuning{});
+  p.controller.kind = control::ControllerKind::frs;
+  for (auto& f : p.controller.friction) f.enabled = true;
+  EXPECT_TRUE(sim.store(p).ok());
+  (void)sim.power_cycle();
+  sim.set_keepalive(5);
+  EXPECT_TRUE(sim.submit(firmware::Command::set_mode(firmware::Mode::run)).ok());
+  sim.run(static_cast<std::uint64_t>(std::lround(kMoveAt_s / kDt)));
+
+  const auto& ctl = sim.app().controller();
+  const double g = static_cast<double>(p.controller.frs_base.flexion.dob_cutoff);
+  const double k_obs = (1.0 - std::exp(-g * kDt)) / kDt;
+  const double k_gain = static_cast<double>(p.controller.frs_base.flexion.gain);
+  const double rate = static_cast<double>(p.loop.rate_hz);
+  Peaks pk;
+  ref_speed_max = 0;
+  double e_prev[2] = {static_cast<double>(ctl.base_joint().abduction().auxiliary_error()),
+                      static_cast<double>(ctl.base_joint().flexion().auxiliary_error())};
+  Eigen::Vector3d ref_prev(static_cast<double>(sim.app().reference().theta(0)),
+                           static_cast<double>(sim.app().reference().theta(1)),
+                           static_cast<double>(sim.app().reference().theta(2)));
+  const float dist = static_cast<float>(o.start_theta(0));
+  const Eigen::Vector2d there(mv.abd_to * kDeg, mv.flex_to * kDeg);
+  const Eigen::Vector2d back(mv.abd_from * kDeg, mv.flex_from * kDeg);
+  const auto out_cycles = static_cast<int>(std::lround((kBackAt_s - kMoveAt_s) / kDt));
+  const auto back_cycles = static_cast<int>(std::lround((kEnd_s - kBackAt_s) / kDt));
+  for (const bool out : {true, false}) {
+    const Eigen::Vector2d target = out ? there : back;
+    EXPECT_TRUE(
+        sim.submit(firmware::Command::reference(dist, static_cast<float>(target(0)), static_cast<float>(target(1))))
+            .ok());
+    for (int k = 0; k < (out ? out_cycles : back_cycles); ++k) {
+      sim.cycle();
+      EXPECT_EQ(sim.app().mode(), firmware::Mode::run) << "fault " << to_string(sim.app().fault());
+      if (sim.app().mode() != firmware::Mode::run) return pk;
+      const control::VirtualPlantController<T>* fs[2] = {&ctl.base_joint().abduction(), &ctl.base_joint().flexion()};
+      for (int i = 0; i < 2; ++i) {
+        const double e = static_cast<double>(fs[i]->auxiliary_error());
+        pk.increment = std::max(pk.increment, std::abs(k_obs * (e - e_prev[i])));
+        pk.ke = std::max(pk.ke, std::abs(k_gain * e));
+        pk.d_hat = std::max(pk.d_hat, std::abs(static_cast<double>(fs[i]->disturbance_estimate())));
+        e_prev[i] = e;
+      }
+      const Eigen::Vector3d r(static_cast<double>(sim.app().reference().theta(0)),
+                              static_cast<double>(sim.app().reference().theta(1)),
+                              static_cast<double>(sim.app().reference().theta(2)));
+      ref_speed_max = std::max(ref_speed_max, (r - ref_prev).cwiseAbs().maxCoeff() * rate);
+      ref_prev = r;
+    }
+    const Eigen::Vector3d th = sim.plant().truth().theta;
+    const double err = std::hypot(th(1) - target(0), th(2) - target(1)) / kDeg;
+    (out ? pk.err_out_deg : pk.err_back_deg) = err;
+  }
+  return pk;
+}
+
+TYPED_TEST(LargeMoves, NoClippingThroughTheFirmwaresReferencePath) {
+  using T = TypeParam;
+  const double vmax = static_cast<double>(control::JointLimitsConfig{}.velocity_max);
+  for (const Move& mv : kMoves) {
+    double ref_speed = 0;
+    const Peaks p = run_firmware<T>(mv, ref_speed);
+    SCOPED_TRACE(mv.name);
+    std::printf(
+        "firmware move %-10s %s: reference speed %.3f rad/s (limit %.3f), increment %.0f, k e %.0f, d_hat %.0f "
+        "(of %.0f); error out %.4f back %.4f deg\n",
+        mv.name, std::is_same_v<T, float> ? "float" : "q16  ", ref_speed, vmax, p.increment, p.ke, p.d_hat, kQ16Max,
+        p.err_out_deg, p.err_back_deg);
+    EXPECT_LE(ref_speed, vmax * (1.0 + 1e-4));
     EXPECT_LT(p.increment, kHeadroom * kQ16Max);
     EXPECT_LT(p.ke, kHeadroom * kQ16Max);
     EXPECT_LT(p.d_hat, kHeadroom * kQ16Max);
