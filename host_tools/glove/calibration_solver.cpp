@@ -51,6 +51,30 @@ class Model {
       const CalibJoint cj = kCalibratedJoints[i];
       limits_[i] = pr.kin->limits(cj.finger, cj.joint);
     }
+    // Each joint's count range over every sample: q = g x + b is linear, so the
+    // samples stay inside the joint ranges iff the two extreme counts do.
+    xmin_.setConstant(std::numeric_limits<double>::infinity());
+    xmax_.setConstant(-std::numeric_limits<double>::infinity());
+    for (const Opening& o : pr.openings) {
+      for (const CalibCounts& x : o.counts) {
+        xmin_ = xmin_.cwiseMin(x);
+        xmax_ = xmax_.cwiseMax(x);
+      }
+    }
+    // A joint whose counts do not vary is given a nominal one-count span, so
+    // that w stays one to one (its gain is then bounded as if it did).
+    xmax_ = xmax_.cwiseMax((xmin_.array() + kMinCountSpan).matrix());
+    const double margin = static_cast<double>(cfg.feasibility_margin_deg) * kDeg;
+    for (std::size_t i = 0; i < kCalibJoints; ++i) {
+      for (const auto bi : {static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(kCalibJoints + i)}) {
+        w_lo_(bi) = limits_[i].lower + margin;
+        w_hi_(bi) = limits_[i].upper - margin;
+      }
+    }
+    const CalibParams u0 = from_w(CalibParams::Zero());
+    for (Eigen::Index c = 0; c < static_cast<Eigen::Index>(kCalibParams); ++c) {
+      du_dw_.col(c) = from_w(CalibParams::Unit(c)) - u0;
+    }
     pinch_mm_ = static_cast<double>(cfg.pinch_mm);
     well_m_ = static_cast<double>(cfg.well_exponent);
     well_w_ = std::sqrt(static_cast<double>(samples_)) * static_cast<double>(cfg.well_weight_mm);
@@ -59,6 +83,32 @@ class Model {
 
   [[nodiscard]] CalibParams params(const CalibParams& u) const { return pr_.nominal + rho_.cwiseProduct(u); }
   [[nodiscard]] CalibParams to_u(const CalibParams& p) const { return (p - pr_.nominal).cwiseQuotient(rho_); }
+  // Box variables w (rad): per joint the angles its two extreme sample
+  // counts map to, w = [q(xmin) of the five; q(xmax) of the five]. q = g x + b
+  // is linear in x, so every sample is inside the joint ranges iff each w is
+  // inside [lower, upper] (less a margin against rounding): feasibility is a
+  // box in w, enforced exactly by clamping (SPEC §6: no solution drives the
+  // robot outside its joint ranges). u <-> w is affine and one to one.
+  [[nodiscard]] CalibParams to_w(const CalibParams& u) const {
+    const CalibParams p = params(u);
+    CalibParams w;
+    w.head<kCalibJoints>() = p.tail<kCalibJoints>().cwiseProduct(xmin_) + p.head<kCalibJoints>();
+    w.tail<kCalibJoints>() = p.tail<kCalibJoints>().cwiseProduct(xmax_) + p.head<kCalibJoints>();
+    return w;
+  }
+  [[nodiscard]] CalibParams from_w(const CalibParams& w) const {
+    CalibParams p;
+    const CalibCounts g = (w.tail<kCalibJoints>() - w.head<kCalibJoints>()).cwiseQuotient(xmax_ - xmin_);
+    p.tail<kCalibJoints>() = g;
+    p.head<kCalibJoints>() = w.head<kCalibJoints>() - g.cwiseProduct(xmin_);
+    return to_u(p);
+  }
+  /// du/dw (constant: the map is affine).
+  [[nodiscard]] const Eigen::Matrix<double, kCalibParams, kCalibParams>& du_dw() const { return du_dw_; }
+  [[nodiscard]] const CalibParams& w_lower() const { return w_lo_; }
+  [[nodiscard]] const CalibParams& w_upper() const { return w_hi_; }
+  [[nodiscard]] CalibParams clamp_w(const CalibParams& w) const { return w.cwiseMax(w_lo_).cwiseMin(w_hi_); }
+
   [[nodiscard]] Eigen::Index rows() const { return static_cast<Eigen::Index>(fit_rows_ + kCalibParams + kCalibJoints); }
 
   [[nodiscard]] Eval eval(const CalibParams& u, bool jacobian) const {
@@ -134,6 +184,12 @@ class Model {
   const SolverProblem& pr_;
   CalibParams rho_ = CalibParams::Ones();
   std::array<JointLimits, kCalibJoints> limits_{};
+  static constexpr double kMinCountSpan = 1.0;
+  CalibCounts xmin_ = CalibCounts::Zero();
+  CalibCounts xmax_ = CalibCounts::Zero();
+  CalibParams w_lo_ = CalibParams::Zero();
+  CalibParams w_hi_ = CalibParams::Zero();
+  Eigen::Matrix<double, kCalibParams, kCalibParams> du_dw_ = Eigen::Matrix<double, kCalibParams, kCalibParams>::Zero();
   std::size_t samples_ = 0;
   std::size_t fit_rows_ = 0;
   double pinch_mm_ = 0.0;
@@ -142,101 +198,15 @@ class Model {
   double range_w_ = 0.0;
 };
 
-/// The Gauss-Newton step -pinv(J) r (minimum norm).
-CalibParams gauss_newton_step(const Eval& e) {
-  const Eigen::CompleteOrthogonalDecomposition<Jac> cod(e.j);
-  return -cod.solve(e.r);
-}
-
-/// A trial point is acceptable if it is no worse in range than allowed: once
-/// inside the joint ranges the iteration stays inside.
-bool admissible(const Eval& from, const Eval& to) { return from.violation > 0.0 || to.violation == 0.0; }
+using Square = Eigen::Matrix<double, kCalibParams, kCalibParams>;
 
 class Solver {
  public:
-  Solver(const SolverProblem& pr, const SolverConfig& cfg) : model_(pr, cfg), cfg_(cfg) {}
+  Solver(const SolverProblem& pr, const SolverConfig& cfg, SolverMethod method)
+      : model_(pr, cfg), cfg_(cfg), method_(method) {}
 
-  SolveResult run(const CalibParams& start, SolverMethod method) {
-    CalibParams u = model_.to_u(start);
-    Eval e = model_.eval(u, true);
-    SolveResult res;
-    res.merit_history.push_back(e.merit);
-    const auto max_it = static_cast<std::size_t>(cfg_.max_iterations);
-    CalibParams prev_s = CalibParams::Zero();
-    CalibParams prev_dp = CalibParams::Zero();
-    double lambda = static_cast<double>(cfg_.lm_lambda0);
-    res.stop = "iterations";
-    for (std::size_t k = 1; k <= max_it; ++k) {
-      res.iterations = k;
-      CalibParams du = CalibParams::Zero();
-      Eval next;
-      if (method == SolverMethod::levenberg_marquardt) {
-        const Eigen::Matrix<double, kCalibParams, kCalibParams> a = e.j.transpose() * e.j;
-        const CalibParams grad = e.j.transpose() * e.r;
-        Eigen::Matrix<double, kCalibParams, kCalibParams> damped = a;
-        damped.diagonal() += lambda * (a.diagonal().array() + kLmFloor).matrix();
-        du = -damped.ldlt().solve(grad);
-        next = model_.eval(u + du, true);
-        if (!(next.merit < e.merit) || !admissible(e, next)) {
-          lambda *= kLmRaise;
-          if (lambda > kLmMax) {
-            res.stop = "no descent";
-            res.converged = grad.norm() <= static_cast<double>(cfg_.step_tol) * (1.0 + std::sqrt(e.merit));
-            break;
-          }
-          continue;
-        }
-        lambda = std::max(lambda / kLmLower, kLmMin);
-      } else {
-        const CalibParams s = gauss_newton_step(e);
-        if (method == SolverMethod::pseudo_inverse) {
-          du = s;
-        } else {
-          CalibParams dp = s;
-          const double prev_norm = prev_s.squaredNorm();
-          if (k > 1 && prev_norm > 0.0) dp = s + (s.squaredNorm() / prev_norm) * prev_dp;
-          const CalibParams grad = e.j.transpose() * e.r;
-          if (grad.dot(dp) >= 0.0) dp = s;  // restart: not a descent direction
-          prev_s = s;
-          const double alpha = line_search(u, dp, e);
-          if (alpha == 0.0) {
-            res.stop = "no descent";
-            res.converged = s.norm() < static_cast<double>(cfg_.step_tol) * kNoDescentSlack;
-            break;
-          }
-          prev_dp = alpha * dp;
-          du = alpha * dp;
-        }
-        next = model_.eval(u + du, true);
-      }
-      if (!std::isfinite(next.merit)) {
-        res.stop = "diverged";
-        break;
-      }
-      const double before = e.merit;
-      u += du;
-      e = std::move(next);
-      if (e.merit > before) {
-        res.monotone = false;
-        ++res.rises;
-      }
-      res.merit_history.push_back(e.merit);
-      if (du.norm() < static_cast<double>(cfg_.step_tol)) {
-        res.stop = "step";
-        res.converged = true;
-        break;
-      }
-      if (before - e.merit >= 0.0 && before - e.merit <= static_cast<double>(cfg_.error_tol) * before) {
-        res.stop = "error";
-        res.converged = true;
-        break;
-      }
-    }
-    res.params = model_.params(u);
-    res.merit = e.merit;
-    res.feasible = e.violation == 0.0;
-    res.fit_rms_mm = e.fit_rows > 0 ? std::sqrt(e.fit_sq / static_cast<double>(e.fit_rows)) : 0.0;
-    return res;
+  SolveResult run(const CalibParams& start) {
+    return method_ == SolverMethod::pseudo_inverse ? run_pseudo_inverse(start) : run_bounded(start);
   }
 
  private:
@@ -245,42 +215,200 @@ class Solver {
   static constexpr double kLmLower = 3.0;
   static constexpr double kLmMax = 1e12;
   static constexpr double kLmMin = 1e-12;
-  static constexpr double kNoDescentSlack = 10.0;
   static constexpr double kGolden = 0.6180339887498949;
-  static constexpr double kMinAlpha = 1.0 / 1024.0;
 
-  double phi(const CalibParams& u, const CalibParams& dp, double alpha, const Eval& at) const {
-    const Eval t = model_.eval(u + alpha * dp, false);
-    if (!admissible(at, t) || !std::isfinite(t.merit)) return std::numeric_limits<double>::infinity();
-    return t.merit;
+  /// The plain iteration u += -pinv(J) r with full steps (the thesis's
+  /// unstable reference): only the range rows speak for the ranges.
+  SolveResult run_pseudo_inverse(const CalibParams& start) {
+    CalibParams u = model_.to_u(start);
+    Eval e = model_.eval(u, true);
+    SolveResult res;
+    res.merit_history.push_back(e.merit);
+    res.stop = "iterations";
+    const auto max_it = static_cast<std::size_t>(cfg_.max_iterations);
+    for (std::size_t k = 1; k <= max_it; ++k) {
+      res.iterations = k;
+      const CalibParams du = -Eigen::CompleteOrthogonalDecomposition<Jac>(e.j).solve(e.r);
+      Eval next = model_.eval(u + du, true);
+      if (!std::isfinite(next.merit)) {
+        res.stop = "diverged";
+        break;
+      }
+      u += du;
+      if (accept(res, e, std::move(next), du.norm())) break;
+    }
+    return finish(res, u, e);
   }
 
-  /// alpha minimising the merit along dp: a bracket by doubling or halving
-  /// from 1, then golden-section search inside it (MATLAB's fminsearch in
-  /// the thesis). 0 if no step lowers the merit.
-  double line_search(const CalibParams& u, const CalibParams& dp, const Eval& at) const {
-    const double f0 = at.merit;
+  /// FR and LM on the box variables w: the start is clamped into the box,
+  /// every trial point too, and the variables at a bound whose gradient
+  /// points out of the box are held there for the step (an active set, so
+  /// that a blocked direction does not stall the others).
+  SolveResult run_bounded(const CalibParams& start) {
+    CalibParams w = model_.clamp_w(model_.to_w(model_.to_u(start)));
+    CalibParams u = model_.from_w(w);
+    Eval e = model_.eval(u, true);
+    SolveResult res;
+    res.merit_history.push_back(e.merit);
+    res.stop = "iterations";
+    const auto max_it = static_cast<std::size_t>(cfg_.max_iterations);
+    const auto restart_every = static_cast<std::size_t>(cfg_.restart_interval);
+    double prev_s_norm = 0.0;
+    CalibParams prev_dir = CalibParams::Zero();
+    double lambda = static_cast<double>(cfg_.lm_lambda0);
+    for (std::size_t k = 1; k <= max_it; ++k) {
+      res.iterations = k;
+      const Jac jw = e.j * model_.du_dw();
+      const CalibParams grad = jw.transpose() * e.r;
+      const CalibParams free = free_mask(w, grad);
+      const Jac jf = jw * free.asDiagonal();
+      const CalibParams gf = free.cwiseProduct(grad);
+      CalibParams trial = w;
+      if (method_ == SolverMethod::levenberg_marquardt) {
+        const Square a = jf.transpose() * jf;
+        Square damped = a;
+        damped.diagonal() += lambda * (a.diagonal().array() + kLmFloor).matrix();
+        trial = model_.clamp_w(w - damped.ldlt().solve(gf));
+        if (!(model_.eval(model_.from_w(trial), false).merit < e.merit)) {
+          lambda *= kLmRaise;
+          if (lambda > kLmMax) {
+            res.stop = "no descent";
+            res.converged = stationary(w, u, jf, e.r);
+            break;
+          }
+          continue;
+        }
+        lambda = std::max(lambda / kLmLower, kLmMin);
+      } else {
+        // Fletcher-Reeves (eq 4.11-4.13) on the Gauss-Newton steps s,
+        // restarted to s every restart_interval iterations (conjugacy decays
+        // on a non-quadratic merit, and the active set changes), whenever
+        // the conjugate direction is no descent, and when the line search
+        // finds nothing along it; last resort: steepest descent.
+        const CalibParams s = gauss_newton(jf, e.r);
+        const bool restart = prev_s_norm <= 0.0 || (k - 1) % restart_every == 0;
+        CalibParams dir = s;
+        if (!restart) dir = free.cwiseProduct(s + (s.squaredNorm() / prev_s_norm) * prev_dir);
+        if (gf.dot(dir) >= 0.0) dir = s;
+        double alpha = line_search(w, dir, e.merit);
+        if (alpha == 0.0 && dir != s) {
+          dir = s;
+          alpha = line_search(w, dir, e.merit);
+        }
+        const double gnorm = gf.norm();
+        if (alpha == 0.0 && gnorm > 0.0) {
+          dir = -gf * (std::max(s.norm(), static_cast<double>(cfg_.step_tol)) / gnorm);
+          alpha = line_search(w, dir, e.merit);
+        }
+        if (alpha == 0.0) {
+          res.stop = "no descent";
+          res.converged = stationary(w, u, jf, e.r);
+          break;
+        }
+        prev_s_norm = s.squaredNorm();
+        prev_dir = dir;
+        trial = model_.clamp_w(w + alpha * dir);
+      }
+      const CalibParams next_u = model_.from_w(trial);
+      Eval next = model_.eval(next_u, true);
+      if (!std::isfinite(next.merit)) {
+        res.stop = "diverged";
+        break;
+      }
+      const double step = (next_u - u).norm();
+      w = trial;
+      u = next_u;
+      if (accept(res, e, std::move(next), step)) break;
+    }
+    return finish(res, u, e);
+  }
+
+  /// Takes the new point; true when the iteration stops on step or error.
+  bool accept(SolveResult& res, Eval& e, Eval next, double step) const {
+    const double before = e.merit;
+    e = std::move(next);
+    if (e.merit > before) {
+      res.monotone = false;
+      ++res.rises;
+    }
+    res.merit_history.push_back(e.merit);
+    if (step < static_cast<double>(cfg_.step_tol)) {
+      res.stop = "step";
+      res.converged = true;
+      return true;
+    }
+    if (before - e.merit >= 0.0 && before - e.merit <= static_cast<double>(cfg_.error_tol) * before) {
+      res.stop = "error";
+      res.converged = true;
+      return true;
+    }
+    return false;
+  }
+
+  SolveResult& finish(SolveResult& res, const CalibParams& u, const Eval& e) const {
+    res.params = model_.params(u);
+    res.merit = e.merit;
+    res.feasible = e.violation == 0.0;
+    res.fit_rms_mm = e.fit_rows > 0 ? std::sqrt(e.fit_sq / static_cast<double>(e.fit_rows)) : 0.0;
+    return res;
+  }
+
+  /// 1 for a free variable, 0 for one at a bound that the gradient pushes
+  /// out of the box.
+  [[nodiscard]] CalibParams free_mask(const CalibParams& w, const CalibParams& grad) const {
+    CalibParams f = CalibParams::Ones();
+    for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(kCalibParams); ++i) {
+      const bool at_lower = w(i) <= model_.w_lower()(i) && grad(i) > 0.0;
+      const bool at_upper = w(i) >= model_.w_upper()(i) && grad(i) < 0.0;
+      if (at_lower || at_upper) f(i) = 0.0;
+    }
+    return f;
+  }
+
+  /// The Gauss-Newton step -pinv(J) r (minimum norm: zero on held variables).
+  [[nodiscard]] static CalibParams gauss_newton(const Jac& j, const Rows& r) {
+    return -Eigen::CompleteOrthogonalDecomposition<Jac>(j).solve(r);
+  }
+
+  /// No direction lowers the merit: a stationary point if the clamped
+  /// Gauss-Newton step on the free variables moves u by less than the step
+  /// tolerance.
+  [[nodiscard]] bool stationary(const CalibParams& w, const CalibParams& u, const Jac& jf, const Rows& r) const {
+    return (model_.from_w(model_.clamp_w(w + gauss_newton(jf, r))) - u).norm() < static_cast<double>(cfg_.step_tol);
+  }
+
+  [[nodiscard]] double phi(const CalibParams& w, const CalibParams& dir, double alpha) const {
+    const double m = model_.eval(model_.from_w(model_.clamp_w(w + alpha * dir)), false).merit;
+    return std::isfinite(m) ? m : std::numeric_limits<double>::infinity();
+  }
+
+  /// alpha minimising the merit along the clamped path w + alpha dir: a
+  /// bracket by doubling or halving from 1, then golden-section search inside
+  /// it (MATLAB's fminsearch in the thesis). 0 if no step down to
+  /// line_search_min_step lowers the merit.
+  [[nodiscard]] double line_search(const CalibParams& w, const CalibParams& dir, double f0) const {
     const auto max_step = static_cast<double>(cfg_.line_search_max_step);
+    const auto min_step = static_cast<double>(cfg_.line_search_min_step);
     double a = 0.0;
     double b = 1.0;
-    double fb = phi(u, dp, b, at);
+    double fb = phi(w, dir, b);
     double c = 0.0;
     if (fb < f0) {
       c = 2.0 * b;
-      double fc = phi(u, dp, c, at);
+      double fc = phi(w, dir, c);
       while (fc < fb && c < max_step) {
         a = b;
         b = c;
         fb = fc;
         c *= 2.0;
-        fc = phi(u, dp, c, at);
+        fc = phi(w, dir, c);
       }
     } else {
       c = b;
-      while (!(fb < f0) && b > kMinAlpha) {
+      while (!(fb < f0) && b > min_step) {
         c = b;
         b *= 0.5;
-        fb = phi(u, dp, b, at);
+        fb = phi(w, dir, b);
       }
       if (!(fb < f0)) return 0.0;
     }
@@ -290,10 +418,10 @@ class Solver {
     double hi = c;
     double x1 = hi - kGolden * (hi - lo);
     double x2 = lo + kGolden * (hi - lo);
-    double f1 = phi(u, dp, x1, at);
-    double f2 = phi(u, dp, x2, at);
+    double f1 = phi(w, dir, x1);
+    double f2 = phi(w, dir, x2);
     const auto iters = static_cast<int>(cfg_.line_search_iterations);
-    for (int i = 0; i < iters; ++i) {
+    for (int i = 0; i <= iters; ++i) {
       if (f1 < fbest) {
         best = x1;
         fbest = f1;
@@ -302,26 +430,27 @@ class Solver {
         best = x2;
         fbest = f2;
       }
+      if (i == iters) break;
       if (f1 < f2) {
         hi = x2;
         x2 = x1;
         f2 = f1;
         x1 = hi - kGolden * (hi - lo);
-        f1 = phi(u, dp, x1, at);
+        f1 = phi(w, dir, x1);
       } else {
         lo = x1;
         x1 = x2;
         f1 = f2;
         x2 = lo + kGolden * (hi - lo);
-        f2 = phi(u, dp, x2, at);
+        f2 = phi(w, dir, x2);
       }
     }
-    if (f1 < fbest) best = x1;
     return best;
   }
 
   Model model_;
   const SolverConfig& cfg_;
+  SolverMethod method_;
 };
 
 }  // namespace
@@ -362,8 +491,8 @@ CalibCounts calibrated_joints(const CalibParams& p, const CalibCounts& counts) {
 
 SolveResult solve(const SolverProblem& problem, const CalibParams& start, SolverMethod method,
                   const SolverConfig& cfg) {
-  Solver s(problem, cfg);
-  return s.run(start, method);
+  Solver s(problem, cfg, method);
+  return s.run(start);
 }
 
 }  // namespace phalanx::glove

@@ -21,13 +21,21 @@
 // Methods:
 //  - fletcher_reeves (thesis eq 4.11-4.13): dp(1) = -pinv(J) r,
 //    dp(k) = -pinv(J) r + gamma dp(k-1), gamma the ratio of the squared
-//    Gauss-Newton step norms; restarted when dp is no descent direction; step
-//    length by a line search (bracket + golden section) on the merit; a step
-//    never leaves the joint ranges once inside (feasibility enforced);
+//    Gauss-Newton step norms; restarted to the Gauss-Newton step every
+//    restart_interval iterations, when dp is no descent direction, and when
+//    the line search finds nothing along it (then steepest descent); step
+//    length by a line search (bracket + golden section) on the merit;
+//  - feasibility (FR and LM): the iteration runs on box variables w, the
+//    angles each joint's extreme sample counts map to (q = g x + b is linear
+//    in x, so the samples are inside the ranges iff the w are). The start and
+//    every trial point are clamped into the box; variables held at a bound
+//    by the gradient are left out of the step (an active set). Every solution
+//    is feasible by construction; the range rows remain for the
+//    pseudo-inverse;
 //  - pseudo_inverse: the plain iteration dp = -pinv(J) r, full steps
 //    (Griffin et al., the thesis's unstable version);
-//  - levenberg_marquardt: damped least squares (J'J + lambda diag(J'J)) dp = -J'r,
-//    lambda adapted on success and failure.
+//  - levenberg_marquardt: damped least squares (J'J + lambda diag(J'J)) dp = -J'r
+//    on the free box variables, lambda adapted on success and failure.
 // pinv is Eigen's CompleteOrthogonalDecomposition (minimum-norm least squares).
 // Stops on step size (|du| < step_tol) or error (relative merit decrease <
 // error_tol), at most max_iterations.
@@ -81,6 +89,9 @@ struct SolverConfig {
   float pinch_mm = 0.5F;              // an opening up to this is a pinch (tips meet)
   float line_search_max_step = 8.0F;  // largest alpha tried
   float line_search_iterations = 12.0F;
+  float line_search_min_step = 1.0e-4F;    // smallest alpha tried before "no descent"
+  float restart_interval = 5.0F;           // FR restarts to the Gauss-Newton step this often
+  float feasibility_margin_deg = 1.0e-6F;  // projection keeps this far inside the ranges
   float lm_lambda0 = 1.0e-3F;
 
   template <class Self, class V>
@@ -101,6 +112,12 @@ struct SolverConfig {
       self.line_search_max_step);
     v(control::ParamMeta{"line_search_iterations", "", 1.0F, 100.0F, "golden-section iterations"},
       self.line_search_iterations);
+    v(control::ParamMeta{"line_search_min_step", "", 1.0e-9F, 1.0F, "smallest line-search step"},
+      self.line_search_min_step);
+    v(control::ParamMeta{"restart_interval", "", 1.0F, 1000.0F, "Fletcher-Reeves restart period (iterations)"},
+      self.restart_interval);
+    v(control::ParamMeta{"feasibility_margin_deg", "deg", 0.0F, 1.0F, "projection margin inside the joint ranges"},
+      self.feasibility_margin_deg);
     v(control::ParamMeta{"lm_lambda0", "", 1.0e-9F, 1.0e3F, "initial Levenberg-Marquardt damping"}, self.lm_lambda0);
   }
   [[nodiscard]] control::Validation validate() const { return control::validate_ranges(*this); }

@@ -109,7 +109,9 @@ ConvergenceStudy run_convergence_study(const ConvergenceOptions& opt, const Synt
     }
     for (std::size_t m = 0; m < kMethods.size(); ++m) {
       SolveResult r = solve(pr, start, kMethods[m], solver);
-      best[pi] = std::min(best[pi], r.merit);
+      // An infeasible end (the pseudo-inverse's) is no reference: its merit
+      // can lie below the feasible optimum by the range rows' slack.
+      if (r.feasible) best[pi] = std::min(best[pi], r.merit);
       runs[m].push_back(Run{pi, std::move(r)});
     }
   }
@@ -122,6 +124,8 @@ ConvergenceStudy run_convergence_study(const ConvergenceOptions& opt, const Synt
       if (!run.r.feasible) ++mc.infeasible;
       const double ref = best[run.problem];
       const bool reached = run.r.merit <= ref * (1.0 + opt.merit_tolerance) + opt.merit_floor_mm2;
+      if (run.r.converged) ++mc.stopped;
+      if (reached && run.r.feasible) ++mc.reached_best;
       if (run.r.converged && run.r.feasible && reached && std::isfinite(run.r.merit)) {
         ++mc.converged;
         mc.max_iterations = std::max(mc.max_iterations, run.r.iterations);
@@ -160,6 +164,8 @@ nlohmann::json to_json(const ConvergenceStudy& s) {
     out.push_back({{"method", method_name(m.method)},
                    {"runs", m.runs},
                    {"converged", m.converged},
+                   {"stopped", m.stopped},
+                   {"reached_best", m.reached_best},
                    {"oscillating", m.oscillating},
                    {"infeasible", m.infeasible},
                    {"max_iterations", m.max_iterations},

@@ -53,6 +53,8 @@ struct MethodConvergence {
   SolverMethod method = SolverMethod::fletcher_reeves;
   std::size_t runs = 0;
   std::size_t converged = 0;       // by the criterion above
+  std::size_t stopped = 0;         // stopped on step or error within the limit (any minimum)
+  std::size_t reached_best = 0;    // feasible, within merit_tolerance of the best minimum
   std::size_t oscillating = 0;     // the merit rose at least once
   std::size_t infeasible = 0;      // ended outside the joint ranges
   std::size_t max_iterations = 0;  // of the converged runs

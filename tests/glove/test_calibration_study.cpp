@@ -42,24 +42,41 @@ TEST(CalibrationStudy, HeldOutOpeningsBeatTheBaselineThreefoldWithin2mm) {
   EXPECT_LE(s.calibrated_rms_mm, s.baseline_rms_mm / 3.0);
 }
 
-// Not met yet (97/200 FR converge, 28 end outside the ranges): disabled until the
-// solver is fixed; `phalanx glove study` reports the figures.
-TEST(CalibrationStudy, DISABLED_FletcherReevesConvergesFrom200RandomStarts) {
+// From 200 random starts (gains +-30 %, offsets +-15 deg around the
+// baseline, 20 people): every FR run stops on step or error within 50
+// iterations, never raises the merit and ends inside the joint ranges. About
+// 9 s on one loaded core (three methods).
+TEST(CalibrationStudy, FletcherReevesStopsFeasibleAndMonotoneFrom200RandomStarts) {
   const FixedPlacementKinematics kin = FixedPlacementKinematics::urdf_default();
   const ConvergenceStudy s =
       run_convergence_study(ConvergenceOptions{}, SyntheticConfig{}, study_config(), SolverConfig{}, kin);
   ASSERT_EQ(s.methods.size(), 3U);
   for (const MethodConvergence& m : s.methods) {
-    std::printf("%-20s %zu/%zu converged, %zu oscillating, %zu infeasible, iterations mean %.1f max %zu\n",
-                method_name(m.method), m.converged, m.runs, m.oscillating, m.infeasible, m.mean_iterations,
-                m.max_iterations);
+    std::printf(
+        "%-20s %zu/%zu converged (%zu stopped, %zu reached the best minimum), %zu oscillating, %zu infeasible, "
+        "iterations mean %.1f max %zu\n",
+        method_name(m.method), m.converged, m.runs, m.stopped, m.reached_best, m.oscillating, m.infeasible,
+        m.mean_iterations, m.max_iterations);
   }
   const MethodConvergence& fr = s.methods[0];
+  RecordProperty("fr_converged", static_cast<int>(fr.converged));
   EXPECT_EQ(fr.runs, 200U);
-  EXPECT_EQ(fr.converged, fr.runs);
+  EXPECT_EQ(fr.stopped, fr.runs);
   EXPECT_EQ(fr.oscillating, 0U);
   EXPECT_EQ(fr.infeasible, 0U);
   EXPECT_LE(fr.max_iterations, 50U);
+}
+
+// Not met (189/200): 11 FR runs stop, feasible and monotone, in a worse local
+// minimum of the fit (8 of them person 17's, merit 767 against 474 mm^2); a
+// local method cannot tell. Disabled until the problem or the start changes.
+TEST(CalibrationStudy, DISABLED_FletcherReevesConvergesFrom200RandomStarts) {
+  const FixedPlacementKinematics kin = FixedPlacementKinematics::urdf_default();
+  const ConvergenceStudy s =
+      run_convergence_study(ConvergenceOptions{}, SyntheticConfig{}, study_config(), SolverConfig{}, kin);
+  ASSERT_EQ(s.methods.size(), 3U);
+  const MethodConvergence& fr = s.methods[0];
+  EXPECT_EQ(fr.converged, fr.runs);
 }
 
 }  // namespace
