@@ -15,6 +15,7 @@
 #include "control/finger/representability_check.hpp"
 #include "control/kinematics/finger_kinematics.hpp"
 #include "control/limits/saturation.hpp"
+#include "control/scalar/fine_factor.hpp"
 #include "control/scalar/math.hpp"
 
 namespace phalanx::control {
@@ -51,7 +52,7 @@ class FingerController {
       next.friction_enabled_[uj] = cfg.friction[uj].enabled;
     }
     next.torque_dob_feedback_ = cfg.torque_observer.feedback;
-    next.inertia_1_ = T(cfg.frs_distal.nominal_inertia_1);
+    next.inertia_1_ = FineFactor<T>(cfg.frs_distal.nominal_inertia_1);
     next.inv_inertia_1_ = T(1.0F / cfg.frs_distal.nominal_inertia_1);
     next.torque_max_ = T(math::min(cfg.limits.torque_max, cfg.actuator.kt * cfg.actuator.pwm_max));
     next.inv_kt_ = T(1.0F / cfg.actuator.kt);
@@ -95,7 +96,7 @@ class FingerController {
     if (kind_ == ControllerKind::frs) {
       const Vec2<T> tb = frs_base_.update(m.q.template tail<2>(), m.qdot.template tail<2>(),
                                           theta_ref.template tail<2>(), theta_ref_dot.template tail<2>());
-      tau_loop << inertia_1_ * frs_distal_.update(m.q(0) - q_ref(0), m.qdot(0) - q_ref_dot(0)), tb(0), tb(1);
+      tau_loop << inertia_1_(frs_distal_.update(m.q(0) - q_ref(0), m.qdot(0) - q_ref_dot(0))), tb(0), tb(1);
     } else {
       tau_loop << pd_distal_.update(q_ref(0), q_ref_dot(0), m.q(0), m.qdot(0)),
           pd_base_.update(q_ref(1), q_ref_dot(1), m.q(1), m.qdot(1)),
@@ -147,7 +148,8 @@ class FingerController {
   std::array<DisturbanceObserver<T>, 3> torque_dob_{};
   std::array<bool, 3> friction_enabled_{};
   bool torque_dob_feedback_ = false;
-  T inertia_1_{}, inv_inertia_1_{}, torque_max_{}, inv_kt_{}, kt_{}, pwm_max_{};
+  FineFactor<T> inertia_1_;  // finer than T: fine_factor.hpp
+  T inv_inertia_1_{}, torque_max_{}, inv_kt_{}, kt_{}, pwm_max_{};
   Vec3<T> tau_applied_ = Vec3<T>::Zero();
 };
 

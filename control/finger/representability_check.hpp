@@ -16,6 +16,9 @@
 // least 50 raw steps (7.6e-4), and at most 32768. The thumb's nominal inertia
 // 2e-3 kg m^2 is 131 raw steps (worst-case rounding 0.4 %: it passes here and
 // would fail the 0.2 % coefficient tolerance; it is not a filter coefficient).
+// The controllers multiply by the inertias through FineFactor (2^-30 steps,
+// control/scalar/fine_factor.hpp), so the 0.4 % rounding no longer reaches the
+// torques; the bound still guards the reciprocals and the torque DOB's nominal.
 // Zero always fits (a zero gain is a switched-off term). For float everything fits.
 #include "control/finger/finger_controller_config.hpp"
 #include "control/limits/representable.hpp"

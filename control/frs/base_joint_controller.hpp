@@ -26,6 +26,7 @@
 // divisions); the caller tests the limit first.
 #include "control/frs/function_transform.hpp"
 #include "control/frs/virtual_plant_controller.hpp"
+#include "control/scalar/fine_factor.hpp"
 #include "control/scalar/math.hpp"
 
 namespace phalanx::control {
@@ -59,7 +60,8 @@ class FrsBaseJointController {
     if (const auto v = cfg.validate(); !v.ok()) return v;
     if (const auto v = abd_.configure(cfg.abduction, sample_period); !v.ok()) return v;
     if (const auto v = flex_.configure(cfg.flexion, sample_period); !v.ok()) return v;
-    inertia_ << T(cfg.nominal_inertia_2), T(cfg.nominal_inertia_3);
+    inertia_2_ = FineFactor<T>(cfg.nominal_inertia_2);  // validated: in (0, 0.1], so held
+    inertia_3_ = FineFactor<T>(cfg.nominal_inertia_3);
     inv_inertia_ << T(1.0F / cfg.nominal_inertia_2), T(1.0F / cfg.nominal_inertia_3);
     saturation_priority_ = cfg.saturation_priority;
     return Validation::pass();
@@ -82,7 +84,7 @@ class FrsBaseJointController {
     fddot_des << abd_.update(f(0), fdot(0)), flex_.update(f(1), fdot(1));
     fddot_des_ = fddot_des;
     const Vec2<T> qddot_des = FunctionTransform<T>::inverse() * fddot_des;
-    return inertia_.cwiseProduct(qddot_des);
+    return times_inertia(qddot_des);
   }
 
   [[nodiscard]] bool saturation_priority() const { return saturation_priority_; }
@@ -101,8 +103,8 @@ class FrsBaseJointController {
       along = dir * (fddot_des_.dot(dir) / dir.dot(dir));  // dir.dot(dir) in [1, 2]
     }
     const Mat2<T> t_inv = FunctionTransform<T>::inverse();
-    const Vec2<T> position = inertia_.cwiseProduct(t_inv * along);
-    const Vec2<T> sync = inertia_.cwiseProduct(t_inv * (fddot_des_ - along));
+    const Vec2<T> position = times_inertia(t_inv * along);
+    const Vec2<T> sync = times_inertia(t_inv * (fddot_des_ - along));
     const Vec2<T> kept = extra + sync;
     if (fits(kept, limit)) return kept + position * largest_share(kept, position, limit);
     return extra + sync * largest_share(extra, sync, limit);
@@ -121,6 +123,13 @@ class FrsBaseJointController {
   [[nodiscard]] const VirtualPlantController<T>& flexion() const { return flex_; }
 
  private:
+  /// In * qddot per motor, the inertias held finer than T (fine_factor.hpp: in
+  /// Q15.16 the two could otherwise be rounded 0.5 % apart and desynchronise).
+  [[nodiscard]] Vec2<T> times_inertia(const Vec2<T>& qddot) const {
+    Vec2<T> tau;
+    tau << inertia_2_(qddot(0)), inertia_3_(qddot(1));
+    return tau;
+  }
   static bool fits(const Vec2<T>& tau, T limit) { return !(limit < math::abs(tau(0))) && !(limit < math::abs(tau(1))); }
   /// The largest s in [0, 1] with |base_i + s add_i| <= limit for both i
   /// (0 where base alone is beyond the limit).
@@ -137,7 +146,7 @@ class FrsBaseJointController {
   }
 
   VirtualPlantController<T> abd_, flex_;
-  Vec2<T> inertia_ = Vec2<T>::Zero();
+  FineFactor<T> inertia_2_, inertia_3_;
   Vec2<T> inv_inertia_ = Vec2<T>::Zero();
   Vec2<T> fddot_des_ = Vec2<T>::Zero();  // of the last update(), for fit_to_limit()
   bool saturation_priority_ = true;
