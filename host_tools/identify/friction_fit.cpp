@@ -64,17 +64,34 @@ Series series(const IdLog& log, const IdRun& r, double kt, double lag) {
 struct Solved {
   VectorXd x;
   double condition = 0.0;
+  double condition_scaled = 0.0;
   double sse_ls = 0.0;
 };
+
+/// sigma_max / sigma_min, or infinity when rank-deficient to working precision.
+double condition_of(const Eigen::JacobiSVD<MatrixXd>& svd) {
+  const VectorXd& sv = svd.singularValues();
+  const double smin = sv(sv.size() - 1);
+  constexpr double kSingular = 1.0e-12;  // columns that are the same
+  return smin > kSingular * sv(0) ? sv(0) / smin : std::numeric_limits<double>::infinity();
+}
 
 Solved solve(const MatrixXd& A, const VectorXd& y) {
   Solved s;
   const Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const VectorXd& sv = svd.singularValues();
-  const double smin = sv(sv.size() - 1);
-  // Rank-deficient to working precision: singular (columns that are the same).
-  constexpr double kSingular = 1.0e-12;
-  s.condition = smin > kSingular * sv(0) ? sv(0) / smin : std::numeric_limits<double>::infinity();
+  s.condition = condition_of(svd);
+  // The same with every column scaled to unit length: the condition number
+  // no longer depends on the columns' units or on how a routine scales its
+  // rows (thesis: v, sgn v; Connette: energy-like integrals), so routines can
+  // be compared on it (and it is the optimum of diagonal column scaling to
+  // within sqrt(columns), van der Sluis 1969).
+  const VectorXd norms = A.colwise().norm();
+  if ((norms.array() > 0.0).all()) {
+    const MatrixXd scaled = A * norms.cwiseInverse().asDiagonal();
+    s.condition_scaled = condition_of(Eigen::JacobiSVD<MatrixXd>(scaled));
+  } else {
+    s.condition_scaled = std::numeric_limits<double>::infinity();
+  }
   s.x = svd.solve(y);
   s.sse_ls = (A * s.x - y).squaredNorm();
   return s;
@@ -144,6 +161,7 @@ Fit thesis(const FitOptions& o, const Samples& s) {
   f.b = sym.x(0);
   f.c = sym.x(1);
   f.condition = sym.condition;
+  f.condition_scaled = sym.condition_scaled;
   f.sse_ls = sym.sse_ls;
   const Solved dir = solve(Ad, y);
   f.c_pos = dir.x(1);
@@ -209,6 +227,7 @@ Fit connette(const std::vector<Series>& runs, const FitOptions& o, const Samples
   }
   const Solved sol = solve(A, y);
   f.condition = sol.condition;
+  f.condition_scaled = sol.condition_scaled;
   f.sse_ls = sol.sse_ls;
   switch (variant) {
     case ConnetteVariant::i_free:
@@ -265,6 +284,7 @@ Fit inertia(const IdLog& log, const std::vector<Series>& runs, const FitOptions&
   f.b = sol.x(1);
   f.c = sol.x(2);
   f.condition = sol.condition;
+  f.condition_scaled = sol.condition_scaled;
   f.sse_ls = sol.sse_ls;
   f.sse = torque_sse(s, f.I, f.b, f.c);
   judge(f, o.max_condition, 3);

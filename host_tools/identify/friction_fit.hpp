@@ -63,9 +63,10 @@ struct Fit {
   double b = 0.0, c = 0.0, I = 0.0;
   double c_pos = 0.0, c_neg = 0.0;  // thesis only: dry friction per direction
   bool I_fitted = false;
-  double condition = 0.0;
-  double sse = 0.0;     // torque errors over the friction runs (N m)^2
-  double sse_ls = 0.0;  // the fit's own residual
+  double condition = 0.0;         // of the regression matrix as the routine builds it
+  double condition_scaled = 0.0;  // of that matrix with unit-length columns: comparable across routines
+  double sse = 0.0;               // torque errors over the friction runs (N m)^2
+  double sse_ls = 0.0;            // the fit's own residual
   std::size_t rows = 0;
   bool feasible = false;
   std::vector<std::string> reasons;  // why not feasible

@@ -36,7 +36,7 @@ bool gnuplot(const std::filesystem::path& script, const std::string& text) {
 
 std::string header(const std::filesystem::path& png, const char* xlabel, const char* ylabel) {
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,600\nset output '" << png.string() << "'\nset xlabel '" << xlabel
+  gp << "set terminal pngcairo noenhanced size 900,600\nset output '" << png.string() << "'\nset xlabel '" << xlabel
      << "'\nset ylabel '" << ylabel << "'\nset key left top\nset grid\n";
   return gp.str();
 }

@@ -34,6 +34,9 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + path.string());
 }
 
+/// The cosine between the two unit columns of a matrix whose condition number is k.
+double cosine_of_two_columns(double k) { return std::isfinite(k) ? (k * k - 1.0) / (k * k + 1.0) : 1.0; }
+
 }  // namespace
 
 Expected expected_of(const sim::PlantParams& p, int motor, double temperature) {
@@ -149,6 +152,7 @@ void write_json(const std::filesystem::path& path, const IdentifyOutcome& o) {
                {"c", f.c},
                {"I", f.I},
                {"condition", std::isfinite(f.condition) ? json(f.condition) : json(nullptr)},
+               {"condition_scaled", std::isfinite(f.condition_scaled) ? json(f.condition_scaled) : json(nullptr)},
                {"sse", f.sse},
                {"sse_ls", f.sse_ls},
                {"rows", f.rows},
@@ -246,22 +250,43 @@ void write_markdown(const std::filesystem::path& path, const IdentifyOutcome& o)
     }
   }
   md << "\n## Thesis against Connette\n\n";
-  md << "| rep | motor | thesis cond | Connette I-fixed cond | thesis sse | Connette I-fixed sse | thesis better in "
-        "both |\n|---|---|---|---|---|---|---|\n";
+  md << "| rep | motor | thesis cond | Connette I-fixed cond | thesis cond, unit columns | Connette I-fixed cond, unit "
+        "columns | thesis sse | Connette I-fixed sse | thesis better in both (unit columns) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  int better = 0;
+  int compared = 0;
+  double rho_thesis = 0.0;
+  double rho_connette = 0.0;
   for (std::size_t i = 0; i < o.reps.size(); ++i) {
     for (const MotorFit& m : o.reps[i]) {
       const Fit* t = m.find("thesis");
       const Fit* c = m.find("connette_i_fixed");
       if (t == nullptr || c == nullptr) continue;
+      const bool win = t->condition_scaled < c->condition_scaled && t->sse < c->sse;
+      rho_thesis += cosine_of_two_columns(t->condition_scaled);
+      rho_connette += cosine_of_two_columns(c->condition_scaled);
+      ++compared;
+      if (win) ++better;
       md << "| " << i + 1 << " | " << m.motor << " | " << num(t->condition) << " | " << num(c->condition) << " | "
-         << num(t->sse) << " | " << num(c->sse) << " | "
-         << (t->condition < c->condition && t->sse < c->sse ? "yes" : "no") << " |\n";
+         << num(t->condition_scaled) << " | " << num(c->condition_scaled) << " | " << num(t->sse) << " | "
+         << num(c->sse) << " | " << (win ? "yes" : "no") << " |\n";
     }
   }
-  md << "\nThe thesis routine's sse is never above Connette's with the same fixed I: with I fixed it minimises exactly "
-        "this sum (Connette's minimises a power balance). The condition numbers are of differently scaled matrices "
-        "(thesis: columns v and sign v; Connette: (v1^2 + v0^2) ts/2 and (|v1| + |v0|) ts/2, each run with its own "
-        "sample spacing ts), so they are not on a common scale; the table gives both, per repetition.\n";
+  md << "\nThesis better in both in " << better << " of " << compared
+     << " motor fits. The thesis routine's sse is never above Connette's with the same fixed I: with I fixed it "
+        "minimises exactly this sum (Connette's minimises a power balance). The raw condition numbers are of "
+        "differently scaled matrices (thesis: columns v and sign v; Connette: (v1^2 + v0^2) ts/2 and (|v1| + |v0|) "
+        "ts/2, each run with its own sample spacing ts), so they are not on a common scale; with every column "
+        "scaled to unit length (the unit-columns figures) they are, and the verdict uses those.";
+  if (compared > 0) {
+    md << " With unit columns a two-column matrix has the condition number sqrt((1 + r) / (1 - r)), r the cosine "
+          "between its columns: here r = "
+       << num(rho_thesis / compared) << " for the thesis (v and sgn v) against " << num(rho_connette / compared)
+       << " for Connette (the v^2 and |v| integrals), the mean over the fits. For the thesis v sgn v = |v|, so r is "
+          "mean |v| / rms v over the samples: close to 1 unless the velocity levels spread widely (here 4:1). Its "
+          "columns are the more collinear on this sequence; its advantage is the sse.";
+  }
+  md << "\n";
   md << "\n## Temperatures and sequence times\n\n| rep | motor | start | end | mean | sequence (s) | problems |\n"
         "|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < o.reps.size(); ++i) {

@@ -91,22 +91,26 @@ std::string fault_text(const Observed& ob) {
 MotorRun run_motor(HostBus& bus, std::uint8_t node, std::uint8_t motor, const SessionOptions& o) {
   MotorRun out;
   SdoClient sdo(bus, node, o.sdo);
-  // 1. idle?
-  try {
-    const std::uint8_t mode = sdo.read_u8(pdo::kTelemetryIndex, pdo::kSubMode);
-    if (mode != static_cast<std::uint8_t>(Mode::idle)) {
-      const std::uint8_t fault = sdo.read_u8(pdo::kTelemetryIndex, pdo::kSubFault);
-      out.error =
-          "the finger is in mode " +
-          std::string(mode < firmware::kModeCount ? firmware::to_string(static_cast<Mode>(mode)) : "?") +
-          (fault != 0U ? " (fault " + std::string(firmware::to_string(static_cast<firmware::FaultReason>(fault))) + ")"
-                       : std::string()) +
-          ", not idle: nothing was started";
+  // 1. idle? (a read: repeated when its request or answer was lost on the bus)
+  for (int attempt = 0;; ++attempt) {
+    try {
+      const std::uint8_t mode = sdo.read_u8(pdo::kTelemetryIndex, pdo::kSubMode);
+      if (mode != static_cast<std::uint8_t>(Mode::idle)) {
+        const std::uint8_t fault = sdo.read_u8(pdo::kTelemetryIndex, pdo::kSubFault);
+        out.error = "the finger is in mode " +
+                    std::string(mode < firmware::kModeCount ? firmware::to_string(static_cast<Mode>(mode)) : "?") +
+                    (fault != 0U ? " (fault " +
+                                       std::string(firmware::to_string(static_cast<firmware::FaultReason>(fault))) + ")"
+                                 : std::string()) +
+                    ", not idle: nothing was started";
+        return out;
+      }
+      break;
+    } catch (const SdoError& e) {
+      if (attempt < o.read_retries) continue;
+      out.error = std::string("cannot read the finger's mode: ") + e.what();
       return out;
     }
-  } catch (const SdoError& e) {
-    out.error = std::string("cannot read the finger's mode: ") + e.what();
-    return out;
   }
   NmtMaster nmt(bus);
   nmt.start(node);
@@ -132,6 +136,12 @@ MotorRun run_motor(HostBus& bus, std::uint8_t node, std::uint8_t motor, const Se
       break;
     }
     if (!started && now >= next_command) {
+      // NMT start again too: if it was lost the finger is still
+      // pre-operational and takes no RPDO (both are idempotent).
+      if (now > t0) {
+        nmt.start(node);
+        ++out.frames_sent;
+      }
       bus.send(start_frame);
       ++out.frames_sent;
       next_command = now + o.command_repeat;

@@ -2,7 +2,8 @@
 // Runs the identification sequence of one motor on a finger over CAN and
 // uploads its log: the host side of firmware/identify.
 //
-//   1. the finger must be idle (0x2200 sub 10); NMT start (its PDOs);
+//   1. the finger must be idle (0x2200 sub 10; the read repeated after a
+//      lost frame); NMT start (its PDOs; again with every command repeat);
 //   2. the identify command byte (0x03 | motor << 4, | 0x40 guided) on RPDO2, repeated
 //      until TPDO1 shows the finger in identify (a lost frame costs one
 //      repeat, never a blocked SDO wait while a heartbeat is due);
@@ -41,6 +42,7 @@ struct SessionOptions {
   Micros command_repeat{50'000};  // the identify command again if the finger has not taken it
   Micros timeout{120'000'000};    // bus time for one motor's sequence
   int upload_retries = 3;         // block uploads of the log after a failed one
+  int read_retries = 3;           // SDO reads (the finger's mode) after a lost request or answer
   bool guided = false;            // a person finds the workspace (guided_negative / guided_positive phases)
   SdoClientOptions sdo{};
   std::function<void(const IdProgress&)> on_progress;  // every change of phase, run or samples

@@ -306,6 +306,14 @@ int identify_finger(const IdentifyOptions& o, CanSession& s, const Finger& finge
   } else if (o.flash) {
     out.flash_summary = "nothing written to the finger: the fits are not feasible";
   }
+  if (auto* sim = dynamic_cast<host::SimHandBus*>(&s.bus()); sim != nullptr) {
+    // What the fault injection (--sim-faults) did so far: the retries had something to do.
+    const auto& st = sim->hand().bus().stats();
+    std::printf("%s: simulated bus: %llu of %llu frames dropped, %llu duplicated, %llu corrupted\n",
+                finger.name.c_str(), static_cast<unsigned long long>(st.dropped),
+                static_cast<unsigned long long>(st.frames), static_cast<unsigned long long>(st.duplicated),
+                static_cast<unsigned long long>(st.corrupted));
+  }
   write_outputs(o, dir, base, out, logs);
   print_summary(out);
   std::printf("%s: wrote %s\n", finger.name.c_str(), (dir / "report.md").c_str());

@@ -17,6 +17,16 @@ foreach(case IN ITEMS scan bad_files write_store_restore faults monitor_decode g
   set_tests_properties(cli.can.${case} PROPERTIES LABELS "integration;cli" TIMEOUT 300)
 endforeach()
 
+# phalanx identify end to end: frame loss and the flash, identified-then-run,
+# re-fit and the second plant side by side (cli_identify.cmake).
+foreach(case IN ITEMS flash_under_frame_loss then_run refit_compare)
+  add_test(NAME cli.identify.${case}
+    COMMAND ${CMAKE_COMMAND} -DPHALANX=$<TARGET_FILE:phalanx> -DSRC=${PROJECT_SOURCE_DIR}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_identify_${case} -DCASE=${case}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_identify.cmake)
+  set_tests_properties(cli.identify.${case} PROPERTIES LABELS "integration;cli" TIMEOUT 300)
+endforeach()
+
 # phalanx sdo / nmt / move end to end (cli_tool.cmake).
 foreach(case IN ITEMS sdo nmt move)
   add_test(NAME cli.tool.${case}
