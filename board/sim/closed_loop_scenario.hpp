@@ -8,9 +8,10 @@
 // Start (dist, abd, flex) = (20, 0, 30) deg, admittance off, torque-DOB
 // feedback off: the settings of host_tools/experiment/closed_loop.cpp for
 // RunSpec{frs_fc, direction a (flexion) or c (abduction), step, 5 deg, 2 s,
-// move at 0.1 s}. The loop is the same as there (sense -> step -> actuate,
-// the trace sample taken before the plant step), and so are the metrics
-// (host_tools/experiment/metrics.hpp):
+// move at 0.1 s}. The loop is the one the experiment runs
+// (closed_loop_runner.hpp: sense -> step -> sample -> actuate), and so are the
+// metrics (tracking_metrics.hpp, which host_tools/experiment/metrics.cpp
+// uses too; the scenario reports these four):
 //   e(t) = |theta_ref - theta| over (abd, flex), u the step's axis, c the other:
 //   rms_error_deg          sqrt(mean e^2) over the run
 //   steady_state_error_deg mean e over t >= t_last - 0.5 s
@@ -28,8 +29,10 @@
 #include <cmath>
 #include <optional>
 
+#include "board/sim/closed_loop_runner.hpp"
 #include "board/sim/finger_plant.hpp"
 #include "board/sim/thumb_controller_defaults.hpp"
+#include "board/sim/tracking_metrics.hpp"
 #include "control/finger/bandwidth_tuning.hpp"
 #include "control/finger/finger_controller.hpp"
 #include "control/fixed/eigen_support.hpp"
@@ -74,7 +77,6 @@ struct ScenarioMetrics {
 template <typename T>
 [[nodiscard]] ScenarioMetrics run_step_scenario(const StepScenario& s, const PlantParams& plant_params) {
   constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
   constexpr double kSteadyStateWindow_s = 0.5;
   ScenarioMetrics out;
 
@@ -91,58 +93,32 @@ template <typename T>
   const Eigen::Vector2d c(-u(1), u(0));
   Eigen::Vector3d displacement = Eigen::Vector3d::Zero();
   displacement.tail<2>() = s.amplitude_deg * kDegToRad * u;  // the experiment's order of operations
-
-  const auto to_t = [](const Eigen::Vector3d& v) { return control::Vec3<T>(T(v(0)), T(v(1)), T(v(2))); };
-  const auto measure = [&]() {
-    const Sensors& sn = plant->sense();
-    control::FingerMeasurement<T> m;
-    m.q = to_t(sn.q);
-    m.qdot = to_t(sn.qdot);
-    m.tau_joint = to_t(sn.tau_joint);
-    return m;
-  };
-  controller.reset(measure());
+  controller.reset(measure<T>(*plant));
 
   const double dt = static_cast<double>(cfg.sample_period);
   const auto n = static_cast<int>(s.duration_s / dt + 0.5);
   const double t_last = static_cast<double>(n - 1) * dt;
-  double err2 = 0.0;
-  double sse_sum = 0.0;
-  int sse_n = 0;
-  double cross_peak = 0.0;
-  double progress = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    const double moved = t >= s.move_start_s ? 1.0 : 0.0;
-    const Eigen::Vector3d theta_ref = start + moved * displacement;
-    control::FingerReference<T> ref;
-    ref.theta = to_t(theta_ref);
-    ref.theta_dot = control::Vec3<T>::Zero();
-    const control::FingerCommand<T> cmd = controller.step(ref, measure());
-
-    const Eigen::Vector2d theta = plant->truth().theta.tail<2>();
-    const Eigen::Vector2d dev = theta - start.tail<2>();
-    const double e = (theta_ref.tail<2>() - theta).norm() * kRadToDeg;
-    const double x = c.dot(dev) * kRadToDeg;
-    progress = u.dot(dev) * kRadToDeg;
-    err2 += e * e;
-    if (t >= t_last - kSteadyStateWindow_s) {
-      sse_sum += e;
-      ++sse_n;
-    }
-    cross_peak = std::fmax(cross_peak, std::fabs(x));
-    out.saturated = out.saturated || cmd.saturated[0] || cmd.saturated[1] || cmd.saturated[2];
-
-    plant->step(Eigen::Vector3d(static_cast<double>(cmd.pwm(0)), static_cast<double>(cmd.pwm(1)),
-                                static_cast<double>(cmd.pwm(2))),
-                dt);
-  }
+  TrackingMetrics metrics(u, c, start.tail<2>(), t_last - kSteadyStateWindow_s);
+  FingerPlant& p = *plant;
+  run_closed_loop(
+      controller, p, n, dt, [](double) {},
+      [&](double t, Eigen::Vector3d& theta_ref, Eigen::Vector3d& theta_ref_dot) {
+        const double moved = t >= s.move_start_s ? 1.0 : 0.0;
+        theta_ref = start + moved * displacement;
+        theta_ref_dot = Eigen::Vector3d::Zero();
+      },
+      [&](long, double t, const Eigen::Vector3d& theta_ref, const control::FingerCommand<T>& cmd) {
+        metrics.add(t, theta_ref.tail<2>(), p.truth().theta.tail<2>(),
+                    cmd.saturated[0] || cmd.saturated[1] || cmd.saturated[2]);
+      });
+  const TrackingFigures f = metrics.figures();
   out.ok = n > 0;
   out.steps = n;
-  out.rms_error_deg = n > 0 ? std::sqrt(err2 / static_cast<double>(n)) : 0.0;
-  out.steady_state_error_deg = sse_n > 0 ? sse_sum / static_cast<double>(sse_n) : 0.0;
-  out.cross_axis_peak_deg = cross_peak;
-  out.final_progress_deg = progress;
+  out.rms_error_deg = f.rms_error_deg;
+  out.steady_state_error_deg = f.steady_state_error_deg;
+  out.cross_axis_peak_deg = f.cross_axis_peak_deg;
+  out.final_progress_deg = f.final_progress_deg;
+  out.saturated = f.saturated;
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "board/sim/closed_loop_runner.hpp"
 #include "board/sim/thumb_controller_defaults.hpp"
 #include "control/finger/bandwidth_tuning.hpp"
 #include "control/finger/finger_controller.hpp"
@@ -16,10 +17,6 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-template <typename T>
-control::Vec3<T> to_scalar(const Eigen::Vector3d& v) {
-  return control::Vec3<T>(T(v(0)), T(v(1)), T(v(2)));
-}
 template <typename T>
 Eigen::Vector3d to_double(const control::Vec3<T>& v) {
   return {static_cast<double>(v(0)), static_cast<double>(v(1)), static_cast<double>(v(2))};
@@ -91,48 +88,34 @@ RunTrace run_typed(const RunSpec& spec, const sim::PlantParams& plant_params,
 
   const ReferenceGenerator reference(spec, start, setup.blended_accel_fraction);
   const Eigen::Vector2d ext_dir = direction_unit(spec.direction);
+  controller.reset(sim::measure<T>(plant));
 
-  auto measure = [&plant]() {
-    const sim::Sensors s = plant.sense();
-    control::FingerMeasurement<T> m;
-    m.q = to_scalar<T>(s.q);
-    m.qdot = to_scalar<T>(s.qdot);
-    m.tau_joint = to_scalar<T>(s.tau_joint);
-    return m;
-  };
-  controller.reset(measure());
-
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    if (spec.scenario == Scenario::external_torque && t >= spec.move_start_s) {
-      // The hand (run_spec.hpp, hand_torque_nm): spring-damper from the hand's
-      // position to the finger's true position and velocity along the direction.
-      const sim::Truth& truth = plant.truth();
-      const double x = ext_dir.dot(truth.theta.tail<2>() - start.tail<2>());
-      const double xdot = ext_dir.dot(truth.theta_dot.tail<2>());
-      const double tau = hand_torque_nm(spec, t, x, xdot);
-      plant.set_external_torque(Eigen::Vector3d(0.0, tau * ext_dir(0), tau * ext_dir(1)));
-    }
-    Eigen::Vector3d theta_ref;
-    Eigen::Vector3d theta_ref_dot;
-    reference.at(t, theta_ref, theta_ref_dot);
-    control::FingerReference<T> ref;
-    ref.theta = to_scalar<T>(theta_ref);
-    ref.theta_dot = to_scalar<T>(theta_ref_dot);
-
-    const control::FingerCommand<T> cmd = controller.step(ref, measure());
-
-    trace.t.push_back(t);
-    trace.theta_ref.push_back(theta_ref.tail<2>());
-    trace.theta.push_back(plant.truth().theta.tail<2>());
-    trace.q.push_back(plant.truth().q);
-    trace.tau_cmd.push_back(to_double(cmd.tau_cmd));
-    trace.tau_friction.push_back(to_double(cmd.tau_friction));
-    trace.tau_dob.push_back(to_double(cmd.tau_disturbance));
-    trace.saturated.push_back(cmd.saturated[0] || cmd.saturated[1] || cmd.saturated[2] ? 1 : 0);
-
-    plant.step(to_double(cmd.pwm), dt);
-  }
+  // The loop shared with board/sim/closed_loop_scenario.hpp (closed_loop_runner.hpp).
+  sim::run_closed_loop(
+      controller, plant, static_cast<long>(n), dt,
+      [&](double t) {
+        if (spec.scenario != Scenario::external_torque || t < spec.move_start_s) return;
+        // The hand (run_spec.hpp, hand_torque_nm): spring-damper from the hand's
+        // position to the finger's true position and velocity along the direction.
+        const sim::Truth& truth = plant.truth();
+        const double x = ext_dir.dot(truth.theta.tail<2>() - start.tail<2>());
+        const double xdot = ext_dir.dot(truth.theta_dot.tail<2>());
+        const double tau = hand_torque_nm(spec, t, x, xdot);
+        plant.set_external_torque(Eigen::Vector3d(0.0, tau * ext_dir(0), tau * ext_dir(1)));
+      },
+      [&](double t, Eigen::Vector3d& theta_ref, Eigen::Vector3d& theta_ref_dot) {
+        reference.at(t, theta_ref, theta_ref_dot);
+      },
+      [&](long, double t, const Eigen::Vector3d& theta_ref, const control::FingerCommand<T>& cmd) {
+        trace.t.push_back(t);
+        trace.theta_ref.push_back(theta_ref.tail<2>());
+        trace.theta.push_back(plant.truth().theta.tail<2>());
+        trace.q.push_back(plant.truth().q);
+        trace.tau_cmd.push_back(to_double(cmd.tau_cmd));
+        trace.tau_friction.push_back(to_double(cmd.tau_friction));
+        trace.tau_dob.push_back(to_double(cmd.tau_disturbance));
+        trace.saturated.push_back(cmd.saturated[0] || cmd.saturated[1] || cmd.saturated[2] ? 1 : 0);
+      });
   return trace;
 }
 

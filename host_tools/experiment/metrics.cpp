@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "board/sim/tracking_metrics.hpp"
+
 namespace phalanx::experiment {
 namespace {
 
@@ -51,14 +53,8 @@ RunMetrics compute_metrics(const RunSpec& spec, const RunTrace& tr) {
   const Eigen::Vector2d c = cross_unit(spec.direction);
   const double amp = spec.scenario == Scenario::tracking ? spec.amplitude_deg : 0.0;
 
-  std::vector<double> along(n), cross(n), err(n), along_err(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector2d dev = tr.theta[k] - tr.start;
-    along[k] = u.dot(dev) * kRadToDeg;
-    cross[k] = c.dot(dev) * kRadToDeg;
-    err[k] = (tr.theta_ref[k] - tr.theta[k]).norm() * kRadToDeg;
-    along_err[k] = u.dot(tr.theta_ref[k] - tr.theta[k]) * kRadToDeg;
-  }
+  std::vector<double> along(n);  // p(t), for the rise time and the overshoot
+  for (std::size_t k = 0; k < n; ++k) along[k] = u.dot(tr.theta[k] - tr.start) * kRadToDeg;
 
   RunMetrics m;
   if (amp > 0.0) {
@@ -73,33 +69,19 @@ RunMetrics compute_metrics(const RunSpec& spec, const RunTrace& tr) {
     m.overshoot_pct = std::max(0.0, peak - amp) / amp * 100.0;
   }
 
-  const double t_last = tr.t.back();
-  double sse_sum = 0.0;
-  double along_sse_sum = 0.0;
-  double along_err2 = 0.0;
-  std::size_t sse_n = 0;
-  double err2 = 0.0;
-  double cross2 = 0.0;
-  double cross_peak = 0.0;
+  // The error figures: the definitions shared with board/sim/closed_loop_scenario.hpp.
+  sim::TrackingMetrics tm(u, c, tr.start, tr.t.back() - kSteadyStateWindow_s);
   for (std::size_t k = 0; k < n; ++k) {
-    if (tr.t[k] >= t_last - kSteadyStateWindow_s) {
-      sse_sum += err[k];
-      along_sse_sum += std::abs(along_err[k]);
-      ++sse_n;
-    }
-    err2 += err[k] * err[k];
-    along_err2 += along_err[k] * along_err[k];
-    cross2 += cross[k] * cross[k];
-    cross_peak = std::max(cross_peak, std::abs(cross[k]));
+    tm.add(tr.t[k], tr.theta_ref[k], tr.theta[k], !tr.saturated.empty() && tr.saturated[k] != 0);
   }
-  const auto nd = static_cast<double>(n);
-  m.steady_state_error_deg = sse_sum / static_cast<double>(sse_n);  // sse_n >= 1: the last sample
-  m.rms_error_deg = std::sqrt(err2 / nd);
-  m.along_axis_steady_state_error_deg = along_sse_sum / static_cast<double>(sse_n);
-  m.along_axis_rms_error_deg = std::sqrt(along_err2 / nd);
-  m.cross_axis_peak_deg = cross_peak;
-  m.cross_axis_rms_deg = std::sqrt(cross2 / nd);
-  m.saturated = std::any_of(tr.saturated.begin(), tr.saturated.end(), [](unsigned char s) { return s != 0; });
+  const sim::TrackingFigures f = tm.figures();
+  m.steady_state_error_deg = f.steady_state_error_deg;  // the window holds the last sample at least
+  m.rms_error_deg = f.rms_error_deg;
+  m.along_axis_steady_state_error_deg = f.along_axis_steady_state_error_deg;
+  m.along_axis_rms_error_deg = f.along_axis_rms_error_deg;
+  m.cross_axis_peak_deg = f.cross_axis_peak_deg;
+  m.cross_axis_rms_deg = f.cross_axis_rms_deg;
+  m.saturated = f.saturated;
   return m;
 }
 
