@@ -179,7 +179,9 @@ TEST_F(Node, RpdosCommandTheFingerAndSetTheReferenceScaled) {
   // 0.5 rad, 0.01 rad, 0.6545 rad: 5000, 100, 6545
   send(frame(0x201, {0x88, 0x13, 0x64, 0x00, 0x91, 0x19}));
   EXPECT_EQ(node_->dictionary().last_command_result(), phalanx::firmware::CommandError::ok);
-  run_ms(1);
+  // A step command is ramped at limits.velocity_max (finger_app.hpp, "Reference
+  // shaping"): dist 0.15 rad from the start pose in 25 cycles, then exactly the command.
+  run_ms(30);
   EXPECT_NEAR(sim_.app().reference().theta(0), 0.5F, 1e-6F);
   EXPECT_NEAR(sim_.app().reference().theta(1), 0.01F, 1e-6F);
   EXPECT_NEAR(sim_.app().reference().theta(2), 0.6545F, 1e-6F);

@@ -313,7 +313,9 @@ TEST_F(Dictionary, CommandObjects) {
   EXPECT_EQ(sim_.app().mode(), Mode::run);
   // a reference through 0x2201: each write submits the whole object
   EXPECT_EQ(download(*od_, 0x2201, 1, le(5000, 2)), SdoAbort::none);  // 0.5 rad dist
-  sim_.cycle();
+  // A step command is ramped at limits.velocity_max (finger_app.hpp, "Reference
+  // shaping"): 0.15 rad from the start pose in 25 cycles, then exactly the command.
+  sim_.run(30);
   EXPECT_NEAR(sim_.app().reference().theta(0), 0.5F, 1e-6F);
   EXPECT_EQ(u32(0x2201, 1), 5000U);
   EXPECT_EQ(download(*od_, 0x2201, 3, le(static_cast<std::uint16_t>(-30000), 2)), SdoAbort::device_state);
