@@ -1,4 +1,4 @@
-// phalanx glove teleop --replay RECORDING|synthetic[:SECONDS] --calibration FILE|nominal (issue 11)
+// phalanx glove teleop --replay RECORDING|synthetic[:SECONDS] | --port DEVICE|sim --calibration FILE|nominal (issue 11)
 //
 // Drives the five fingers of the hand with a glove stream
 // (host_tools/glove/teleop_session.hpp): each glove sample is mapped
@@ -22,8 +22,10 @@
 // the replayed samples as a recording. --json FILE writes the result.
 // Joint ranges: the hand's URDF (--urdf, default the shipped one) and each
 // finger's committed limits, both.
-// A live glove (--port) is the glove reader's (issue 11, GLOVEIO); until it
-// lands the option is refused with that reason.
+// A live glove (--port DEVICE, or sim: the simulated glove on a pty serving
+// the synthetic motion through the calibration's map) is read by the
+// GloveReader on a thread of its own (live_source.hpp); an unplugged or
+// vanished glove stops the hand at once, a stalled one after --stall-timeout.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -35,6 +37,8 @@
 
 #include "host_tools/canopen/node_identity.hpp"
 #include "host_tools/canopen/sdo_client.hpp"
+#include "host_tools/glove/live_source.hpp"
+#include "host_tools/glove/sim_glove.hpp"
 #include "host_tools/glove/teleop_session.hpp"
 #include "host_tools/glove/teleop_synthetic.hpp"
 #include "host_tools/hand/hand_model.hpp"
@@ -182,10 +186,11 @@ nlohmann::json to_json(const glove::TeleopResult& r) {
 
 int run_teleop(TeleopArgs a) {
   // What the command line and the files alone decide, before the bus is opened.
-  if (!a.port.empty()) {
-    throw BadInput("--port " + a.port + ": the live glove reader is not part of this build yet; use --replay");
+  if (!a.port.empty() && !a.replay.empty()) throw BadInput("glove teleop: give --replay or --port, not both");
+  if (a.replay.empty() && a.port.empty()) {
+    throw BadInput("glove teleop: give --replay RECORDING (or synthetic[:SECONDS]) or --port DEVICE|sim");
   }
-  if (a.replay.empty()) throw BadInput("glove teleop: give --replay RECORDING (or synthetic[:SECONDS])");
+  if (!a.port.empty() && a.fast) throw BadInput("--fast: a live glove keeps the wall clock's pace");
   if (const control::Validation v = a.shaping.validate(); !v.ok()) {
     throw BadInput("glove teleop: " + std::string(v.field) + ": " + std::string(v.reason));
   }
@@ -195,21 +200,55 @@ int run_teleop(TeleopArgs a) {
   } catch (const std::exception& e) {
     throw BadInput("glove teleop: the hand's URDF is refused: " + std::string(e.what()));
   }
-  // A replayed file names its glove; the synthetic motion goes through the nominal map's counts.
+  // A replayed file names its glove, which the calibration must be for; the
+  // synthetic motion is made through the calibration's own map (its counts
+  // are what this calibration's glove would read for that motion). A live
+  // glove tells no serial (?V is its firmware's version): not checked.
   const bool synthetic = a.replay.rfind(kSyntheticPrefix, 0) == 0;
-  const glove::Recording recording = load_replay(a, synthetic ? glove::nominal_map(ranges) : glove::HandMap{}, ranges);
-  const glove::HandMap map = load_map(a.calibration, ranges, synthetic ? std::string() : recording.header.serial);
+  glove::HandMap map{};
+  glove::Recording recording;
+  if (synthetic || !a.port.empty()) {
+    map = load_map(a.calibration, ranges, std::string());
+    if (synthetic) recording = load_replay(a, map, ranges);
+  } else {
+    recording = load_replay(a, glove::HandMap{}, ranges);
+    map = load_map(a.calibration, ranges, recording.header.serial);
+  }
   if (!a.save_replay.empty()) {
+    if (!a.port.empty()) throw BadInput("--save-replay: a live glove is recorded with glove record");
     std::ofstream out(a.save_replay);
     glove::RecordingWriter w(out, recording.header);
     for (const auto& s : recording.samples) w.write(s.sample, s.label ? &*s.label : nullptr);
     if (!out) throw BadInput("--save-replay " + a.save_replay + ": cannot write");
   }
-  std::optional<glove::ReplaySource> source;
-  try {
-    source.emplace(recording);
-  } catch (const std::invalid_argument& e) {
-    throw BadInput(std::string("--replay: ") + e.what());
+  std::optional<glove::ReplaySource> replay;
+  // A live glove: `--port sim` serves the synthetic motion through the
+  // calibration's map on a pseudo-terminal (looped), else the device.
+  std::unique_ptr<glove::SimGlove> sim;
+  std::optional<glove::GloveReader> reader;
+  std::optional<glove::LiveSource> live;
+  if (a.port.empty()) {
+    try {
+      replay.emplace(recording);
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("--replay: ") + e.what());
+    }
+  } else {
+    glove::ReaderConfig rc;
+    rc.path = a.port;
+    if (a.port == "sim") {
+      glove::SyntheticMotion m;
+      m.duration_s = kDefaultSyntheticSeconds;
+      sim = std::make_unique<glove::SimGlove>(glove::SimGloveConfig{},
+                                              glove::recording_signal(glove::synthetic_recording(map, ranges, m)));
+      if (std::string e = sim->start(); !e.empty()) throw std::runtime_error("the simulated glove: " + e);
+      rc.path = sim->device();
+    }
+    reader.emplace(rc);
+    if (std::string e = reader->connect(); !e.empty()) {
+      std::fprintf(stderr, "phalanx: glove teleop: --port %s: %s\n", a.port.c_str(), e.c_str());
+      return kExitFailure;
+    }
   }
 
   a.can.realtime = !a.fast;
@@ -242,14 +281,22 @@ int run_teleop(TeleopArgs a) {
     std::fprintf(stderr, "phalanx: glove teleop: %s\n", e.what());
     return kExitFailure;
   }
-  std::printf("teleoperating %zu fingers from %s (%zu samples, %s), %s\n", fingers.size(), a.replay.c_str(),
-              recording.samples.size(), a.calibration.c_str(), a.fast ? "simulated time" : "real time");
+  if (a.port.empty()) {
+    std::printf("teleoperating %zu fingers from %s (%zu samples, %s), %s\n", fingers.size(), a.replay.c_str(),
+                recording.samples.size(), a.calibration.c_str(), a.fast ? "simulated time" : "real time");
+  } else {
+    std::printf("teleoperating %zu fingers from the glove on %s (%u sensors, %s), real time\n", fingers.size(),
+                a.port.c_str(), static_cast<unsigned>(reader->info().sensors_enabled), a.calibration.c_str());
+  }
   std::fflush(stdout);
 
   g_interrupted.store(false);
   void (*previous)(int) = std::signal(SIGINT, on_teleop_sigint);
   glove::BusReferenceSink sink(s.bus(), glove::nodes_of(fingers), session->ranges());
-  const glove::TeleopResult r = session->run(*source, sink);
+  if (reader) live.emplace(*reader);
+  const glove::TeleopResult r = live ? session->run(*live, sink) : session->run(*replay, sink);
+  if (live) live->stop();
+  if (reader) reader->close();
   std::signal(SIGINT, previous);
 
   std::printf("stopped: %s; %s after %.1f ms\n", r.stop_reason.c_str(),
@@ -294,7 +341,7 @@ void register_glove_teleop(CLI::App& app, std::vector<std::pair<CLI::App*, Runne
       "teleop", "drive the five fingers with a glove stream; latency and tracking error live");
   add_can_options(*cmd, a->can, false);
   cmd->add_option("--replay", a->replay, "a glove recording (JSON lines) or synthetic[:SECONDS]");
-  cmd->add_option("--port", a->port, "a live glove's serial port (not in this build yet)");
+  cmd->add_option("--port", a->port, "a live glove's serial port, or sim (the simulated glove on a pty)");
   cmd->add_option("--calibration", a->calibration, "the calibration file, or nominal")->required();
   cmd->add_option("--filter-hz", a->shaping.filter_hz, "low-pass cut-off of the references, Hz (0: off)")
       ->capture_default_str();
