@@ -7,9 +7,10 @@ foreach(src IN LISTS glove_tests)
   target_compile_definitions(glove_${name} PRIVATE PHALANX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
-# phalanx glove record / info on the simulated glove (cli_glove.cmake).
+# phalanx glove record / info on the simulated glove, and the main job's
+# calibration chain (synth, calibrate --from, evaluate, teleop) (cli_glove.cmake).
 if(TARGET phalanx)
-  foreach(case IN ITEMS record info bad_input)
+  foreach(case IN ITEMS record info bad_input chain)
     add_test(NAME cli.glove.${case}
       COMMAND ${CMAKE_COMMAND} -DPHALANX=$<TARGET_FILE:phalanx> -DSRC=${PROJECT_SOURCE_DIR}
               -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_glove_${case} -DCASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_glove.cmake)
