@@ -46,8 +46,11 @@ void LiveSource::read_loop() {
 std::optional<ArrivedSample> LiveSource::poll(Micros now) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (queue_.empty()) return std::nullopt;
-  ArrivedSample s = queue_.front();
-  queue_.pop_front();
+  // Only the newest counts: a session that fell behind (the burst of records
+  // buffered while it started) would otherwise send stale poses late.
+  dropped_ += queue_.size() - 1;
+  ArrivedSample s = queue_.back();
+  queue_.clear();
   s.sample.host_time_us = static_cast<std::uint64_t>(now.count());
   return s;
 }

@@ -9,6 +9,7 @@
 //  - the glove stalls (no records): no samples, the session's stall timeout.
 // A sample's host_time_us is the bus time of the poll that hands it over;
 // `arrived` is the wall clock when the reader produced it (the latency).
+// A poll hands over the newest sample and drops older ones (dropped()).
 #include <atomic>
 #include <deque>
 #include <mutex>
@@ -23,7 +24,7 @@ namespace phalanx::glove {
 
 struct LiveSourceConfig {
   std::chrono::microseconds poll_period{1000};  // how often the session looks for a sample
-  std::size_t queue_max = 64;                   // older samples are dropped beyond this (the freshest count)
+  std::size_t queue_max = 64;                   // bound while nobody polls (older ones dropped)
 };
 
 class LiveSource final : public GloveSource {
@@ -41,7 +42,7 @@ class LiveSource final : public GloveSource {
 
   /// Ends the reading thread (idempotent).
   void stop();
-  /// Samples dropped because the session fell behind.
+  /// Samples dropped because the session fell behind (a newer one was there).
   [[nodiscard]] std::size_t dropped() const;
 
  private:
