@@ -42,11 +42,15 @@
 // start from a stale torque) and update() returns theta_ref unchanged.
 // Fixed point: 1/k <= 20 rad/(N m); the deflection error is about
 // |tau| * 2^-17 rad from the rounding of 1/k, plus one LSB. The filter
-// coefficient 1 - exp(-w_i ts) must hold within 1 % (alpha_rel_tol): its
+// coefficient 1 - exp(-w_i ts) must hold within 2 % (alpha_rel_tol): its
 // rounding is an error of the same size in the rendered damping D (or the
-// noise cut-off), which is chosen with a factor of 2 of margin, not in the
-// stiffness k; at 1 kHz that is w_i >= 0.76 rad/s (k >= 0.53 N m/rad at the
-// default damping; float has no such bound).
+// noise cut-off), which is chosen with a factor of 2 of margin; it does not
+// touch the stiffness k (the static deflection is tau / k whatever the
+// coefficient). In Q15.16 that is w_i ts >= 3.8e-4: at 1 kHz k >= 0.27 N m/rad
+// at the default damping, at 10 kHz k >= 2.7 (the default 5 fits; float has
+// no such bound). A small coefficient also leaves a quantisation dead band of
+// 2^-17 / (w_i ts) N m on the filtered torque (0.01 N m at 10 kHz, k = 5),
+// which the sensor noise dithers.
 #include "control/finger/finger_types.hpp"
 #include "control/limits/representable.hpp"
 #include "control/params/param.hpp"
@@ -95,7 +99,7 @@ class Admittance {
   Admittance() { (void)configure(AdmittanceConfig{}); }
 
   /// Relative tolerance of the filter coefficient (see the top of the file).
-  static constexpr float alpha_rel_tol = 1.0e-2F;
+  static constexpr float alpha_rel_tol = 2.0e-2F;
 
   /// The cut-off of joint i's filter (rad/s): min(k / damping, torque_cutoff).
   [[nodiscard]] static float cutoff(const AdmittanceConfig& cfg, float stiffness) {

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "control/admittance/admittance.hpp"
 #include "control/finger/representability_check.hpp"
 #include "control/fixed/fixed.hpp"
+#include "control/trajectory/reference_rate_limiter.hpp"
 
 namespace phalanx::host {
 namespace {
@@ -56,18 +59,44 @@ std::uint32_t line_of_key(std::string_view text, const std::string& key, bool js
   return 0;
 }
 
+/// The first derived constant of the set that does not fit Q16: its key
+/// (below "controller.") and the reason; an empty key when everything fits.
+/// Beyond check_representable: the units that check their own coefficients
+/// and that a set can make too fine (the admittance's per-joint filter,
+/// control/admittance/admittance.hpp), and the firmware's reference rate
+/// limiter (limits.velocity_max per loop period, finger_app.hpp), so that a
+/// set the finger would refuse at apply time is refused here.
+std::pair<std::string, std::string> first_misfit(const firmware::FirmwareParams& p) {
+  const control::FingerControllerConfig& c = p.controller;
+  if (const control::Validation v = control::check_representable<fixed::Q16>(c); !v.ok()) {
+    return {std::string(v.field), std::string(v.reason)};
+  }
+  control::AdmittanceConfig adm = c.admittance;
+  adm.sample_period = c.sample_period;  // as FingerController::configure sets it
+  if (const control::Validation v = control::Admittance<fixed::Q16>{}.configure(adm); !v.ok()) {
+    return {"admittance." + std::string(v.field), std::string(v.reason)};
+  }
+  control::ReferenceRateLimiterConfig lim;
+  lim.velocity_max = c.limits.velocity_max;
+  lim.sample_period = 1.0F / p.loop.rate_hz;
+  if (const control::Validation v = control::ReferenceRateLimiter<fixed::Q16>{}.configure(lim); !v.ok()) {
+    return {"limits.velocity_max", std::string(v.reason) + " at loop.rate_hz"};
+  }
+  return {};
+}
+
 }  // namespace
 
 std::optional<ParamError> check_fixed_point(const ParamSetFile& set, std::string_view text) {
-  const control::Validation v = control::check_representable<fixed::Q16>(set.params.controller);
-  if (v.ok()) return std::nullopt;
+  const auto [key, reason] = first_misfit(set.params);
+  if (key.empty()) return std::nullopt;
   ParamError e;
   e.file = set.source;
-  e.key = "controller." + std::string(v.field);
+  e.key = "controller." + key;
   const bool json = set.source.size() >= 5 && set.source.ends_with(".json");
   e.line = text.empty() ? 0 : line_of_key(text, e.key, json);
-  e.reason = std::string(v.reason) +
-             " in the finger's Q16 build (Cortex-M3); every set must fit it, the host cannot tell the builds apart";
+  e.reason =
+      reason + " in the finger's Q16 build (Cortex-M3); every set must fit it, the host cannot tell the builds apart";
   return e;
 }
 

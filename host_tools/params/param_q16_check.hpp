@@ -6,8 +6,10 @@
 // Q16, the narrower of the two (for float everything fits). The check is the
 // controller's own (control/finger/representability_check.hpp: the nominal
 // inertias and their reciprocals, the FRS weights, gains and 1/w1, the PD
-// gains, kt and 1/kt, the duty and torque limits), so that what the host
-// accepts is what FingerController<Q16>::configure() accepts.
+// gains, kt and 1/kt, the duty and torque limits), plus the admittance's
+// own filter check (its per-joint cut-off min(k / damping, torque_cutoff))
+// and the firmware's reference rate limiter (limits.velocity_max / rate),
+// so that what the host accepts is what the finger's Q16 build applies.
 #include <optional>
 
 #include "host_tools/params/param_set_file.hpp"

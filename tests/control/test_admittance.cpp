@@ -143,7 +143,7 @@ TEST(AdmittanceConfig, Validation) {
   c.max_deflection = -0.1F;
   EXPECT_EQ(c.validate().field, "max_deflection");
   c = cfg();
-  c.torque_cutoff = 0.5F;  // a = 5e-4 (33 raw steps): fine in float, not within 1 % in Q16
+  c.torque_cutoff = 0.2F;  // a = 2e-4 (13 raw steps): fine in float, not within 2 % in Q16
   Admittance<float> af;
   Admittance<Q16> aq;
   EXPECT_TRUE(af.configure(c).ok());
@@ -151,15 +151,19 @@ TEST(AdmittanceConfig, Validation) {
   c = cfg();
   c.damping = -0.1F;
   EXPECT_EQ(c.validate().field, "damping");
-  // k / D = 0.5 rad/s: 1 - a = 5e-4 holds in float, not within 1 % in Q16;
+  // k / D = 0.21 rad/s: a = 2.1e-4 holds in float, not within 2 % in Q16;
   // the refusal names the joint's stiffness, and nothing changes.
   c = cfg();
   c.damping = 0.7F;
-  c.stiffness_abd = 0.35F;
+  c.stiffness_abd = 0.15F;
   EXPECT_TRUE(af.configure(c).ok());
   const AdmittanceConfig before = cfg();
   ASSERT_TRUE(aq.configure(before).ok());
   EXPECT_EQ(aq.configure(c).field, "stiffness_abd");
   c.stiffness_abd = 1.0F;  // 1.43 rad/s: fits
+  EXPECT_TRUE(aq.configure(c).ok());
+  // The defaults at a 10 kHz loop: 7.1 rad/s, a = 7.1e-4 (47 raw steps) fits.
+  c = AdmittanceConfig{};
+  c.sample_period = 1.0e-4F;
   EXPECT_TRUE(aq.configure(c).ok());
 }
