@@ -83,8 +83,8 @@ struct SolverConfig {
   float error_tol = 1.0e-9F;       // relative merit decrease
   float offset_width_deg = 15.0F;  // rho of the offsets
   float gain_width = 0.3F;         // rho of the gains, relative to |g0|
-  float well_exponent = 4.0F;      // m of eq 4.8
-  float well_weight_mm = 0.5F;     // row value at |u| = 1, per sqrt(sample)
+  float well_exponent = 2.0F;      // m of eq 4.8 (quadratic: see the convergence study)
+  float well_weight_mm = 2.0F;     // row value at |u| = 1, per sqrt(sample)
   float range_weight_mm_per_deg = 20.0F;
   float pinch_mm = 0.5F;              // an opening up to this is a pinch (tips meet)
   float line_search_max_step = 8.0F;  // largest alpha tried

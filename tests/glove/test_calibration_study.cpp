@@ -44,9 +44,12 @@ TEST(CalibrationStudy, HeldOutOpeningsBeatTheBaselineThreefoldWithin2mm) {
 
 // From 200 random starts (gains +-30 %, offsets +-15 deg around the
 // baseline, 20 people): every FR run stops on step or error within 50
-// iterations, never raises the merit and ends inside the joint ranges. About
-// 9 s on one loaded core (three methods).
-TEST(CalibrationStudy, FletcherReevesStopsFeasibleAndMonotoneFrom200RandomStarts) {
+// iterations at the best minimum any method found for its person, never
+// raises the merit and ends inside the joint ranges. About 9 s on one loaded
+// core (three methods). With quartic wells of 0.5 mm (flat inside the widths)
+// 11 of 200 ended in a worse local minimum; quadratic wells of 2 mm give the
+// fit one basin around the baseline at 0.06 mm more held-out RMS.
+TEST(CalibrationStudy, FletcherReevesConvergesFrom200RandomStarts) {
   const FixedPlacementKinematics kin = FixedPlacementKinematics::urdf_default();
   const ConvergenceStudy s =
       run_convergence_study(ConvergenceOptions{}, SyntheticConfig{}, study_config(), SolverConfig{}, kin);
@@ -61,22 +64,10 @@ TEST(CalibrationStudy, FletcherReevesStopsFeasibleAndMonotoneFrom200RandomStarts
   const MethodConvergence& fr = s.methods[0];
   RecordProperty("fr_converged", static_cast<int>(fr.converged));
   EXPECT_EQ(fr.runs, 200U);
-  EXPECT_EQ(fr.stopped, fr.runs);
+  EXPECT_EQ(fr.converged, fr.runs);
   EXPECT_EQ(fr.oscillating, 0U);
   EXPECT_EQ(fr.infeasible, 0U);
   EXPECT_LE(fr.max_iterations, 50U);
-}
-
-// Not met (189/200): 11 FR runs stop, feasible and monotone, in a worse local
-// minimum of the fit (8 of them person 17's, merit 767 against 474 mm^2); a
-// local method cannot tell. Disabled until the problem or the start changes.
-TEST(CalibrationStudy, DISABLED_FletcherReevesConvergesFrom200RandomStarts) {
-  const FixedPlacementKinematics kin = FixedPlacementKinematics::urdf_default();
-  const ConvergenceStudy s =
-      run_convergence_study(ConvergenceOptions{}, SyntheticConfig{}, study_config(), SolverConfig{}, kin);
-  ASSERT_EQ(s.methods.size(), 3U);
-  const MethodConvergence& fr = s.methods[0];
-  EXPECT_EQ(fr.converged, fr.runs);
 }
 
 }  // namespace
