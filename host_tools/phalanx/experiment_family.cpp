@@ -78,7 +78,7 @@ control::FingerControllerConfig identify_plant(const std::filesystem::path& out,
                              (dir / "identify.log").string() + ")");
   }
   control::FingerControllerConfig cfg = base;
-  const sim::ParamLoadResult r = sim::load_param_file(dir / "id" / "thumb" / "controller.toml", cfg);
+  const sim::ParamLoadResult r = sim::load_param_file(dir / "id" / "controller.toml", cfg);  // one finger: no per-finger subdirectory
   if (!r.ok()) throw std::runtime_error("identified controller set: " + r.to_string());
   return cfg;
 }

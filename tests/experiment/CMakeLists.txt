@@ -38,6 +38,15 @@ if(TARGET phalanx)
                    $<TARGET_FILE:phalanx> experiment --plants 2 --tune guess
                    --out ${CMAKE_CURRENT_BINARY_DIR}/cli_family_bad_tune)
   set_tests_properties(experiment_cli_family_bad_tune PROPERTIES LABELS unit)
+  # --tune identified end to end on one plant: the family runs `phalanx identify`
+  # on it and loads the identified set (one finger: DIR/id/controller.toml);
+  # 48 runs means the set was loaded and the acceptance set ran.
+  add_test(NAME experiment_cli_family_identified
+           COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=0 "-DEXPECT_REGEX=of 1 plants pass [^\n]*; 48 runs in"
+                   -P ${PROJECT_SOURCE_DIR}/cmake/run_expect.cmake --
+                   $<TARGET_FILE:phalanx> experiment --plants 1 --seed 1 --tune identified --no-plots
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cli_family_identified)
+  set_tests_properties(experiment_cli_family_identified PROPERTIES LABELS unit)
   add_test(NAME experiment_cli_bad_name
            COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=2 "-DEXPECT_REGEX=unknown direction 'x'"
                    -P ${PROJECT_SOURCE_DIR}/cmake/run_expect.cmake --
