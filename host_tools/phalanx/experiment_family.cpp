@@ -78,7 +78,8 @@ control::FingerControllerConfig identify_plant(const std::filesystem::path& out,
                              (dir / "identify.log").string() + ")");
   }
   control::FingerControllerConfig cfg = base;
-  const sim::ParamLoadResult r = sim::load_param_file(dir / "id" / "controller.toml", cfg);  // one finger: no per-finger subdirectory
+  // One finger addressed: identify writes into --out itself, no per-finger subdirectory.
+  const sim::ParamLoadResult r = sim::load_param_file(dir / "id" / "controller.toml", cfg);
   if (!r.ok()) throw std::runtime_error("identified controller set: " + r.to_string());
   return cfg;
 }
