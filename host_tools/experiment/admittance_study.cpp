@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "host_tools/experiment/metrics.hpp"
+#include "host_tools/experiment/number_text.hpp"
 
 namespace phalanx::experiment {
 namespace {
@@ -15,12 +16,7 @@ namespace {
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 constexpr double kPercent = 100.0;
 
-std::string num(double v, int digits) {
-  if (std::isnan(v)) return "n/a";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string num(double v, int digits) { return fixed_text(v, digits); }
 
 std::string gnum(double v) {
   char buf[48];

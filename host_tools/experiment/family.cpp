@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "board/sim/param_file.hpp"
+#include "host_tools/experiment/number_text.hpp"
 
 namespace phalanx::experiment {
 namespace {
@@ -20,12 +21,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPercent = 100.0;
 
-std::string num(double v, int digits = 3) {
-  if (std::isnan(v)) return "n/a";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string num(double v, int digits = 3) { return fixed_text(v, digits); }
 
 const RunResult* find(const std::vector<RunResult>& runs, Controller c, Direction d, Reference r, Scalar s) {
   for (const RunResult& k : runs) {

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "host_tools/experiment/number_text.hpp"
+
 namespace phalanx::experiment {
 namespace {
 
@@ -14,12 +16,7 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 constexpr double kNaNd = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v, int digits = 3) {
-  if (std::isnan(v)) return "n/a";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string num(double v, int digits = 3) { return fixed_text(v, digits); }
 
 // Collects sub-checks; a missing run marks the whole finding as not evaluated.
 class Checks {

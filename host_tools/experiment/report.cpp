@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "host_tools/experiment/number_text.hpp"
+
 namespace phalanx::experiment {
 namespace fs = std::filesystem;
 namespace {
@@ -19,12 +21,7 @@ nlohmann::ordered_json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
 }
 
-std::string num(double v, int digits) {
-  if (std::isnan(v)) return "–";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string num(double v, int digits) { return fixed_text(v, digits, "–"); }
 
 std::string direction_title(Direction d) {
   switch (d) {
