@@ -44,8 +44,10 @@ struct BandwidthTuning {
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };
 
-[[nodiscard]] inline VirtualPlantConfig frs_function_for_bandwidth(const BandwidthTuning& t) {
-  VirtualPlantConfig c;
+/// The function's gains for the bandwidth; what the bandwidth does not set
+/// (the position dead band) is kept from `c`.
+[[nodiscard]] inline VirtualPlantConfig frs_function_for_bandwidth(const BandwidthTuning& t,
+                                                                   VirtualPlantConfig c = {}) {
   c.w_velocity = 1.0F;
   c.w_position = t.omega;
   c.gain = t.omega;
@@ -57,9 +59,9 @@ struct BandwidthTuning {
   const float w = t.omega;
   base.pd.base = PdConfig::from_bandwidth(base.frs_base.nominal_inertia_2, w);
   base.pd.distal = PdConfig::from_bandwidth(base.frs_distal.nominal_inertia_1, w);
-  base.frs_base.abduction = frs_function_for_bandwidth(t);
-  base.frs_base.flexion = frs_function_for_bandwidth(t);
-  base.frs_distal.function = frs_function_for_bandwidth(t);
+  base.frs_base.abduction = frs_function_for_bandwidth(t, base.frs_base.abduction);
+  base.frs_base.flexion = frs_function_for_bandwidth(t, base.frs_base.flexion);
+  base.frs_distal.function = frs_function_for_bandwidth(t, base.frs_distal.function);
   return base;
 }
 

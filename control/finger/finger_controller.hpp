@@ -36,8 +36,11 @@ class FingerController {
     next.kind_ = cfg.kind;
     if (const auto v = next.limits_.configure(cfg.limits); !v.ok()) return v;
     if (const auto v = next.admittance_.configure(cfg.admittance); !v.ok()) return v;
-    if (const auto v = next.frs_base_.configure(cfg.frs_base, cfg.sample_period); !v.ok()) return v;
-    if (const auto v = next.frs_distal_.configure(cfg.frs_distal.function, cfg.sample_period); !v.ok()) return v;
+    const int delay = 0.5F < cfg.actuator.delay_periods ? 1 : 0;
+    if (const auto v = next.frs_base_.configure(cfg.frs_base, cfg.sample_period, delay); !v.ok()) return v;
+    if (const auto v = next.frs_distal_.configure(cfg.frs_distal.function, cfg.sample_period, delay); !v.ok()) {
+      return v;
+    }
     if (const auto v = next.pd_base_.configure(cfg.pd.base); !v.ok()) return v;
     if (const auto v = next.pd_distal_.configure(cfg.pd.distal); !v.ok()) return v;
     for (int j = 0; j < 3; ++j) {

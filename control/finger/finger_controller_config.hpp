@@ -23,11 +23,21 @@ inline constexpr std::string_view kControllerKindNames[] = {"pd", "frs"};
 struct ActuatorConfig {
   float kt = 3.0F;       // torque per unit duty, output side (N m)
   float pwm_max = 1.0F;  // duty limit (normalised)
+  // Periods from a sample to the duty computed from it taking effect (0 or 1).
+  // 1 on the finger board: the loop samples at the start of its period and the
+  // new compare values load at the next PWM update event. The observers pair
+  // each measured increment with the input that acted over it; a mismatch
+  // makes the function DOB differentiate u (a limit cycle at g = 800 rad/s on
+  // heavy fingers).
+  float delay_periods = 1.0F;
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {
     v(ParamMeta{"kt", "N m", 0.01F, 100.0F, "torque per unit duty on the output side"}, self.kt);
     v(ParamMeta{"pwm_max", "", 0.0F, 1.0F, "duty limit"}, self.pwm_max);
+    v(ParamMeta{"delay_periods", "", 0.0F, 1.0F,
+                "periods from a sample to its duty taking effect (0 or 1), for the observers"},
+      self.delay_periods);
   }
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };

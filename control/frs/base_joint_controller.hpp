@@ -56,10 +56,10 @@ struct FrsBaseJointConfig {
 template <typename T>
 class FrsBaseJointController {
  public:
-  Validation configure(const FrsBaseJointConfig& cfg, float sample_period) {
+  Validation configure(const FrsBaseJointConfig& cfg, float sample_period, int input_delay_periods = 0) {
     if (const auto v = cfg.validate(); !v.ok()) return v;
-    if (const auto v = abd_.configure(cfg.abduction, sample_period); !v.ok()) return v;
-    if (const auto v = flex_.configure(cfg.flexion, sample_period); !v.ok()) return v;
+    if (const auto v = abd_.configure(cfg.abduction, sample_period, input_delay_periods); !v.ok()) return v;
+    if (const auto v = flex_.configure(cfg.flexion, sample_period, input_delay_periods); !v.ok()) return v;
     inertia_2_ = FineFactor<T>(cfg.nominal_inertia_2);  // validated: in (0, 0.1], so held
     inertia_3_ = FineFactor<T>(cfg.nominal_inertia_3);
     inv_inertia_ << T(1.0F / cfg.nominal_inertia_2), T(1.0F / cfg.nominal_inertia_3);

@@ -38,6 +38,15 @@ struct VirtualPlantConfig {
   float w_position = 60.0F;   // w2: weight of f in e (rad/s); f decays at w2/w1
   float gain = 60.0F;         // k: decay rate of e (1/s)
   float dob_cutoff = 240.0F;  // g: function-space DOB cut-off (rad/s)
+  // Dead band of f (rad): |f| below it counts as 0, beyond it f is shifted
+  // by it (continuous). Why: a finger held by stiction with |f| below what
+  // the sensors resolve would otherwise have the DOB ramp its torque on the
+  // quantisation residue alone (e const: u falls by (1 - a) k e per period),
+  // at a rate set by where the encoder and the scalar's grid happen to round
+  // -- in Q15.16 twice the float rate on the default thumb -- and a later move
+  // starts from that wound-up torque. 0: off.
+  float position_deadband =
+      4.8e-5F;  // 2 counts of the default 2^18 encoder: f sums two quantised motors, plus the Q15.16 grid
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {
@@ -48,6 +57,9 @@ struct VirtualPlantConfig {
     v(ParamMeta{"gain", "1/s", 0.0F, 2000.0F, "k, decay rate of the auxiliary error"}, self.gain);
     v(ParamMeta{"dob_cutoff", "rad/s", 1.0F, 3000.0F, "g, cut-off of the function-space disturbance observer"},
       self.dob_cutoff);
+    v(ParamMeta{"position_deadband", "rad", 0.0F, 0.01F,
+                "dead band of the function: smaller |f| is not integrated (sensor and scalar resolution)"},
+      self.position_deadband);
   }
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };
@@ -55,8 +67,11 @@ struct VirtualPlantConfig {
 template <typename T>
 class VirtualPlantController {
  public:
-  /// sample_period in s. Not real-time: call at configuration time only.
-  Validation configure(const VirtualPlantConfig& cfg, float sample_period) {
+  /// sample_period in s; input_delay_periods (0 or 1): periods between a
+  /// sample and the output computed from it taking effect (the drive's
+  /// computation delay), so that the DOB pairs each increment of e with the
+  /// input that really acted over it. Not real-time: configuration time only.
+  Validation configure(const VirtualPlantConfig& cfg, float sample_period, int input_delay_periods = 0) {
     if (const auto v = cfg.validate(); !v.ok()) return v;
     DisturbanceObserverConfig dob_cfg;
     dob_cfg.cutoff = cfg.dob_cutoff;
@@ -67,20 +82,26 @@ class VirtualPlantController {
     w2_ = T(cfg.w_position);
     k_ = T(cfg.gain);
     inv_w1_ = T(1.0F / cfg.w_velocity);
+    deadband_ = T(cfg.position_deadband);
+    delayed_input_ = input_delay_periods > 0;
     return Validation::pass();
   }
 
   /// Bumpless start from the current state: no stored input, no estimate.
   void reset(T f, T fdot) {
-    e_ = w1_ * fdot + w2_ * f;
+    e_ = w1_ * fdot + w2_ * outside_deadband(f);
     dob_.reset(e_);
     u_applied_ = T(0);
+    u_applied_before_ = T(0);
   }
 
   /// One control period: returns the desired function acceleration (rad/s^2).
   [[nodiscard]] T update(T f, T fdot) {
-    e_ = w1_ * fdot + w2_ * f;
-    d_hat_ = dob_.update(u_applied_, e_);
+    e_ = w1_ * fdot + w2_ * outside_deadband(f);
+    // The input that acted from the previous sample to this one.
+    const T u_acted = delayed_input_ ? u_applied_before_ : u_applied_;
+    u_applied_before_ = u_applied_;
+    d_hat_ = dob_.update(u_acted, e_);
     const T u = d_hat_ - k_ * e_;
     u_applied_ = u;  // until the torque stage reports a saturation
     return u * inv_w1_;
@@ -94,9 +115,17 @@ class VirtualPlantController {
   [[nodiscard]] T disturbance_estimate() const { return d_hat_; }
 
  private:
+  /// f - clamp(f, -deadband, deadband).
+  [[nodiscard]] T outside_deadband(T f) const {
+    if (deadband_ < f) return f - deadband_;
+    if (f < T(-deadband_)) return f + deadband_;
+    return T(0);
+  }
+
   DisturbanceObserver<T> dob_;
-  T w1_{}, w2_{}, k_{}, inv_w1_{};
-  T e_{}, d_hat_{}, u_applied_{};
+  T w1_{}, w2_{}, k_{}, inv_w1_{}, deadband_{};
+  T e_{}, d_hat_{}, u_applied_{}, u_applied_before_{};
+  bool delayed_input_ = false;
 };
 
 }  // namespace phalanx::control

@@ -27,8 +27,9 @@ namespace phalanx::firmware {
 
 // 2: identification log spread, inertia segment; 3: controller.frs_base.saturation_priority;
 // 4: identify.guided_rest_time, identify.guided_timeout (guided workspace);
-// 5: controller.admittance.damping (virtual damping)
-inline constexpr std::uint16_t kFirmwareParamsSchema = 5;
+// 5: controller.admittance.damping (virtual damping);
+// 6: controller.frs_base.{abduction,flexion}.position_deadband, controller.frs_distal.function.position_deadband
+inline constexpr std::uint16_t kFirmwareParamsSchema = 6;
 
 /// Host-independent safety supervision (see safety.hpp for what each does).
 /// Limits themselves (joint range, velocity_max, torque_max) are those of

@@ -123,8 +123,8 @@ TEST_F(Node, SdoThroughTheServer) {
   EXPECT_EQ(sdo_upload(0x1000, 0), "581: 43 00 10 00 00 00 00 00");
   EXPECT_EQ(sdo_upload(0x1017, 0), "581: 4B 17 10 00 64 00 00 00");
   EXPECT_EQ(sdo_upload(0x1018, 2), "581: 43 18 10 02 01 00 00 00");
-  static_assert(phalanx::firmware::kFirmwareParamsSchema == 5, "the schema byte below");
-  EXPECT_EQ(sdo_upload(0x2100, 7), "581: 4B 00 21 07 05 00 00 00");
+  static_assert(phalanx::firmware::kFirmwareParamsSchema == 6, "the schema byte below");
+  EXPECT_EQ(sdo_upload(0x2100, 7), "581: 4B 00 21 07 06 00 00 00");
   EXPECT_EQ(sdo_upload(0x1002, 0), "581: 80 02 10 00 00 00 02 06");          // no_object
   EXPECT_EQ(sdo_download(0x1000, 0, 1, 4), "581: 80 00 10 00 02 00 01 06");  // read_only
   // a parameter out of range: value_too_high 0x06090031
