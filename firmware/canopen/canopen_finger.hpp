@@ -126,12 +126,13 @@ class CanopenFinger {
   /// The controller's error counters (service() passes them): a new bus-off
   /// or receive overrun since the last call is reported by EMCY.
   void on_can_status(const drivers::CanErrorCounters& c) {
-    if (have_counters_) {
-      if (c.bus_off_events != counters_.bus_off_events) comm_.emcy.communication_event(emcy::kRecoveredFromBusOff);
-      if (c.rx_overruns != counters_.rx_overruns) comm_.emcy.communication_event(emcy::kCanOverrun);
+    drivers::CanErrorCounters& last = comm_.can_counters;
+    if (comm_.have_can_counters) {
+      if (c.bus_off_events != last.bus_off_events) comm_.emcy.communication_event(emcy::kRecoveredFromBusOff);
+      if (c.rx_overruns != last.rx_overruns) comm_.emcy.communication_event(emcy::kCanOverrun);
     }
-    counters_ = c;
-    have_counters_ = true;
+    last = c;  // 0x2204 reads them
+    comm_.have_can_counters = true;
   }
 
   /// Drains the interface's receive queue into the node, reports the error
@@ -221,8 +222,6 @@ class CanopenFinger {
   Sdo sdo_;
   bool bootup_pending_ = false;
   bool reset_node_requested_ = false;
-  bool have_counters_ = false;
-  drivers::CanErrorCounters counters_{};
 };
 
 /// The same as a free function: service(node, can, now_us).

@@ -55,6 +55,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "drivers/can/can_interface.hpp"
 #include "firmware/app/commands.hpp"
 #include "firmware/app/finger_params.hpp"
 #include "firmware/canopen/cia301.hpp"
@@ -97,6 +98,10 @@ struct CommunicationObjects {
   EmcyProducer emcy;
   PdoEngine pdo;
   std::uint32_t sync_cob_id = kCobSync;
+  // The CAN controller's counters as the node last read them (CanopenFinger::
+  // on_can_status): 0x2204 reads them. Not reset by reset communication.
+  drivers::CanErrorCounters can_counters{};
+  bool have_can_counters = false;
 };
 
 /// The command byte of 0x2202 / RPDO2 as an application command.
@@ -495,6 +500,8 @@ class FingerObjectDictionary final : public ObjectAccess {
       case pdo::kCommandResultIndex:
         v = static_cast<std::uint8_t>(last_command_result_);
         return SdoAbort::none;
+      case pdo::kCanCountersIndex:
+        return can_counters_value(sub, v);
       case kIdProgressIndex:
         return id_progress_value(sub, v);
       default:
@@ -565,9 +572,35 @@ class FingerObjectDictionary final : public ObjectAccess {
     }
   }
 
+  SdoAbort can_counters_value(std::uint8_t sub, std::uint32_t& v) const {
+    const drivers::CanErrorCounters& c = comm_.can_counters;
+    switch (sub) {
+      case 0:
+        v = pdo::kCanCountersHighestSub;
+        return SdoAbort::none;
+      case pdo::kSubTec:
+        v = c.tec;
+        return SdoAbort::none;
+      case pdo::kSubRec:
+        v = c.rec;
+        return SdoAbort::none;
+      case pdo::kSubBusOffEvents:
+        v = c.bus_off_events;
+        return SdoAbort::none;
+      case pdo::kSubRxOverruns:
+        v = c.rx_overruns;
+        return SdoAbort::none;
+      case pdo::kSubTxErrors:
+        v = c.tx_errors;
+        return SdoAbort::none;
+      default:
+        return SdoAbort::no_sub_index;
+    }
+  }
+
   SdoAbort telemetry_value(std::uint8_t sub, std::uint32_t& v) {
     if (sub == 0) {
-      v = 12;
+      v = pdo::kTelemetryHighestSub;
       return SdoAbort::none;
     }
     refresh_telemetry();
@@ -585,6 +618,9 @@ class FingerObjectDictionary final : public ObjectAccess {
       v = t.mode;
     } else if (sub == pdo::kSubStatus) {
       v = t.status;
+    } else if (sub >= pdo::kSubTemperature1 && sub < pdo::kSubTemperature1 + 3) {
+      // From the same snapshot (the loop's sensor sample): no state of its own.
+      v = i16(static_cast<float>(telemetry_.temperature(sub - pdo::kSubTemperature1)), pdo::kTemperatureLsb);
     } else {
       v = t.fault;
     }

@@ -188,7 +188,7 @@ inline constexpr std::array kIdProgress{
 };
 
 inline constexpr std::array kTelemetry{
-    SubDesc{0, "Highest sub-index supported", unsigned8, A::ro, false, K::value, 12},
+    SubDesc{0, "Highest sub-index supported", unsigned8, A::ro, false, K::value, pdo::kTelemetryHighestSub},
     SubDesc{1, "motor position q1", integer16, A::ro, true},
     SubDesc{2, "motor position q2", integer16, A::ro, true},
     SubDesc{3, "motor position q3", integer16, A::ro, true},
@@ -201,6 +201,9 @@ inline constexpr std::array kTelemetry{
     SubDesc{10, "mode", unsigned8, A::ro, true},
     SubDesc{11, "status", unsigned8, A::ro, true},
     SubDesc{12, "fault reason", unsigned8, A::ro, true},
+    SubDesc{13, "motor temperature 1", integer16, A::ro},
+    SubDesc{14, "motor temperature 2", integer16, A::ro},
+    SubDesc{15, "motor temperature 3", integer16, A::ro},
 };
 inline constexpr std::array kReference{
     SubDesc{0, "Highest sub-index supported", unsigned8, A::ro, false, K::value, 3},
@@ -210,6 +213,14 @@ inline constexpr std::array kReference{
 };
 inline constexpr std::array kCommand{SubDesc{0, "command", unsigned8, A::rw, true, K::value, 0}};
 inline constexpr std::array kCommandResult{SubDesc{0, "last command result", unsigned8, A::ro, false, K::value, 0}};
+inline constexpr std::array kCanCounters{
+    SubDesc{0, "Highest sub-index supported", unsigned8, A::ro, false, K::value, pdo::kCanCountersHighestSub},
+    SubDesc{pdo::kSubTec, "transmit error counter", unsigned8, A::ro},
+    SubDesc{pdo::kSubRec, "receive error counter", unsigned8, A::ro},
+    SubDesc{pdo::kSubBusOffEvents, "bus-off events", unsigned32, A::ro},
+    SubDesc{pdo::kSubRxOverruns, "receive overruns", unsigned32, A::ro},
+    SubDesc{pdo::kSubTxErrors, "transmit errors", unsigned32, A::ro},
+};
 }  // namespace object_table_detail
 
 /// Every fixed object, ascending by index (the parameter range 0x2000..
@@ -252,6 +263,7 @@ inline constexpr auto kFixedObjects = [] {
       ObjectDesc{pdo::kReferenceIndex, "joint reference", O::array, d::kReference},
       ObjectDesc{pdo::kCommandIndex, "command", O::var, d::kCommand},
       ObjectDesc{pdo::kCommandResultIndex, "last command result", O::var, d::kCommandResult},
+      ObjectDesc{pdo::kCanCountersIndex, "CAN controller counters", O::record, d::kCanCounters},
   };
 }();
 

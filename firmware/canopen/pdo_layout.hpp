@@ -32,12 +32,14 @@ namespace phalanx::canopen::pdo {
 inline constexpr float kAngleLsb = 1.0e-4F;     // rad
 inline constexpr float kVelocityLsb = 1.0e-3F;  // rad/s
 inline constexpr float kTorqueLsb = 1.0e-3F;    // N m
+inline constexpr float kTemperatureLsb = 0.1F;  // degC (0x2200 sub 13..15, SDO only)
 
 // Application objects (docs/canopen.md, "Application objects").
 inline constexpr std::uint16_t kTelemetryIndex = 0x2200;
 inline constexpr std::uint16_t kReferenceIndex = 0x2201;
 inline constexpr std::uint16_t kCommandIndex = 0x2202;
 inline constexpr std::uint16_t kCommandResultIndex = 0x2203;
+inline constexpr std::uint16_t kCanCountersIndex = 0x2204;  // the node's CAN controller counters (SDO only)
 
 // Sub-indices of 0x2200.
 inline constexpr std::uint8_t kSubQ1 = 1;
@@ -46,6 +48,16 @@ inline constexpr std::uint8_t kSubTau1 = 7;
 inline constexpr std::uint8_t kSubMode = 10;
 inline constexpr std::uint8_t kSubStatus = 11;
 inline constexpr std::uint8_t kSubFault = 12;
+inline constexpr std::uint8_t kSubTemperature1 = 13;  // 13..15: motor temperatures (on no PDO)
+inline constexpr std::uint8_t kTelemetryHighestSub = 15;
+
+// Sub-indices of 0x2204 (drivers::CanErrorCounters as the node last read them).
+inline constexpr std::uint8_t kSubTec = 1;
+inline constexpr std::uint8_t kSubRec = 2;
+inline constexpr std::uint8_t kSubBusOffEvents = 3;
+inline constexpr std::uint8_t kSubRxOverruns = 4;
+inline constexpr std::uint8_t kSubTxErrors = 5;
+inline constexpr std::uint8_t kCanCountersHighestSub = 5;
 
 // Command byte (RPDO2 / 0x2202).
 inline constexpr std::uint8_t kCommandHeartbeat = 0x00;

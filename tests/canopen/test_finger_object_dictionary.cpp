@@ -328,12 +328,36 @@ TEST_F(Dictionary, CommandObjects) {
 TEST_F(Dictionary, TelemetryObjects) {
   sim_.run(5);
   const auto& t = sim_.app().telemetry();
-  EXPECT_EQ(u32(0x2200, 0), 12U);
+  EXPECT_EQ(u32(0x2200, 0), 15U);
   EXPECT_EQ(u32(0x2200, 1), static_cast<std::uint16_t>(pdo::to_raw(t.m.q(0), pdo::kAngleLsb)));
   EXPECT_EQ(u32(0x2200, 3), static_cast<std::uint16_t>(pdo::to_raw(t.m.q(2), pdo::kAngleLsb)));
   EXPECT_EQ(u32(0x2200, 10), static_cast<std::uint32_t>(Mode::idle));
   EXPECT_EQ(u32(0x2200, 11), 0U);
   EXPECT_EQ(u32(0x2200, 12), 0U);
+  // Motor temperatures (on no PDO; 0.1 degC): the simulated motors sit near ambient (25 degC).
+  for (int m = 0; m < 3; ++m) {
+    const auto raw = static_cast<std::int16_t>(u32(0x2200, static_cast<std::uint8_t>(13 + m)));
+    EXPECT_EQ(raw, pdo::to_raw(static_cast<float>(sim_.app().telemetry().temperature(m)), pdo::kTemperatureLsb));
+    EXPECT_NEAR(static_cast<double>(raw) * 0.1, 25.0, 5.0) << "motor " << m + 1;
+  }
+  SdoAbort a = SdoAbort::none;
+  (void)upload(*od_, 0x2200, 16, &a);
+  EXPECT_EQ(a, SdoAbort::no_sub_index);
+}
+
+TEST_F(Dictionary, CanControllerCounters) {
+  EXPECT_EQ(u32(0x2204, 0), 5U);
+  EXPECT_EQ(u32(0x2204, 1), 0U);
+  comm_->can_counters = {.tec = 17, .rec = 130, .bus_off_events = 2, .rx_overruns = 40000, .tx_errors = 7};
+  EXPECT_EQ(u32(0x2204, 1), 17U);
+  EXPECT_EQ(u32(0x2204, 2), 130U);
+  EXPECT_EQ(u32(0x2204, 3), 2U);
+  EXPECT_EQ(u32(0x2204, 4), 40000U);
+  EXPECT_EQ(u32(0x2204, 5), 7U);
+  SdoAbort a = SdoAbort::none;
+  (void)upload(*od_, 0x2204, 6, &a);
+  EXPECT_EQ(a, SdoAbort::no_sub_index);
+  EXPECT_EQ(download(*od_, 0x2204, 1, Bytes{0}), SdoAbort::read_only);
 }
 
 TEST_F(Dictionary, IdentificationLogLayout) {
