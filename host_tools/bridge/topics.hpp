@@ -12,6 +12,7 @@
 // match. The bridge enforces BridgeParams::command_deadline on its own clock
 // (StreamSafety); stations of ours offer it (command_writer_qos) so that their
 // own DDS deadline status reports a late sample.
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -41,6 +42,12 @@ using Qos = std::unique_ptr<dds_qos_t, QosDeleter>;
 
 inline constexpr int kSensorDataDepth = 5;  // rmw_qos_profile_sensor_data
 inline constexpr int kDefaultDepth = 10;    // rmw_qos_profile_default
+/// Our stations' writers: how long a write may wait for the reader's acks
+/// when the writer's history is at its high-water mark (CycloneDDS's WHC
+/// starts at 30 kB, ~120 commands). rclcpp's 100 ms makes dds_write give up
+/// and drop the command (DDS_RETCODE_TIMEOUT) after a 100 ms retransmission
+/// stall: under 20 % packet loss 13 of 1000 commands were lost that way.
+inline constexpr dds_duration_t kStationMaxBlocking = DDS_SECS(1);
 
 /// Best effort, keep last 5, volatile.
 [[nodiscard]] Qos sensor_data_qos();
@@ -55,7 +62,17 @@ inline constexpr int kDefaultDepth = 10;    // rmw_qos_profile_default
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
   return q;
 }
-/// Our own stations' writers: reliable, keep all, volatile, offering a deadline (s).
+/// Our own stations' writers: reliable (blocking up to kStationMaxBlocking),
+/// keep all, volatile, offering a deadline (s).
 [[nodiscard]] Qos command_writer_qos(double deadline_s);
+
+/// A station's start: DDS delivers nothing a writer wrote before the reader
+/// matched it (volatile), and a writer's own "matched" comes first (it
+/// sees the reader's announcement before the reader sees its own). So a
+/// station waits, after its writer matched, until the bridge's status
+/// counts at least `writers` writers under `key` ("joint_commands_writers",
+/// "teleop_references_writers"), at most `timeout_s`. True when it did.
+[[nodiscard]] bool wait_for_bridge_count(dds_entity_t participant, const TopicNames& topics, std::string_view key,
+                                         std::uint32_t writers, double timeout_s);
 
 }  // namespace phalanx::bridge

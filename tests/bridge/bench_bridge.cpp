@@ -19,6 +19,7 @@ namespace {
 
 namespace pdo = phalanx::canopen::pdo;
 using phalanx::bridge::DdsBridge;
+constexpr std::uint32_t kBenchDomain = 73;  // its own (other DDS tests run in parallel)
 
 struct Rig {
   Rig() : bus(board(), false), bridge(bus, bus.hand().options().hand, options()) { bridge.prepare(); }
@@ -26,6 +27,7 @@ struct Rig {
   static phalanx::bridge::BridgeOptions options() {
     phalanx::bridge::BridgeOptions o;
     o.hand_name = "bench";
+    o.domain = kBenchDomain;
     return o;
   }
   phalanx::host::SimHandBus bus;
@@ -44,8 +46,14 @@ phalanx::drivers::CanFrame tpdo1(std::uint8_t node, float q) {
   return f;
 }
 
+constexpr double kClassicSamplesPerS = 5 * 100;  // 5 fingers x TPDO1 at 100 Hz
+constexpr double kFdSamplesPerS = 5 * 1000;      // 5 fingers x TPDO4 at 1 kHz
+
 void report(benchmark::State& state, std::size_t allocations) {
-  state.counters["allocs_per_sample"] = static_cast<double>(allocations) / static_cast<double>(state.iterations());
+  const double per_sample = static_cast<double>(allocations) / static_cast<double>(state.iterations());
+  state.counters["allocs_per_sample"] = per_sample;
+  state.counters["allocs_per_s_classic"] = per_sample * kClassicSamplesPerS;
+  state.counters["allocs_per_s_fd"] = per_sample * kFdSamplesPerS;
   state.counters["malloc_counted"] = phalanx::test::counts_malloc() ? 1.0 : 0.0;
 }
 
@@ -62,7 +70,7 @@ BENCHMARK(BM_DecodeFingerSample);
 void BM_FingerSampleToDds(benchmark::State& state) {
   Rig rig;
   // A local subscriber, so that the write serialises and delivers.
-  const dds_entity_t p = dds_create_participant(DDS_DOMAIN_DEFAULT, nullptr, nullptr);
+  const dds_entity_t p = dds_create_participant(kBenchDomain, nullptr, nullptr);
   const dds_entity_t t =
       dds_create_topic(p, phalanx::bridge::ros::kJointStateDesc, "rt/bench/joint_states", nullptr, nullptr);
   const phalanx::bridge::Qos q = phalanx::bridge::sensor_data_qos();

@@ -4,10 +4,12 @@
 // ROS 2 node on another machine would see.
 //
 //   bridge_peer command --hand H [--domain N] [--rate HZ] [--duration S]
-//                       [--station NAME] [--ramp] [--joints N]
+//                       [--station NAME] [--ramp] [--joints N] [--no-handshake]
 //       Float64MultiArray on rt/H/joint_commands: every flex and pip joint
 //       A (1 - cos(2 pi 0.5 t)) (abd 0), from rest at 0; --ramp: a ramp of
-//       2e-4 rad per sample instead (the loss test checks its order).
+//       2e-4 rad per sample instead (the loss test checks its order). Starts
+//       once the bridge's status counts its writer (wait_for_bridge_count;
+//       --no-handshake: as soon as its own writer matched).
 //   bridge_peer listen --hands H1,H2,... [--domain N] --duration S --out FILE
 //       joint states and status of every hand: counts, samples of another
 //       hand on a hand's topic (crosstalk), TPDO-to-subscriber latency
@@ -115,6 +117,13 @@ int command(const Args& a) {
     std::fprintf(stderr, "bridge_peer command: no bridge on %s\n", names.joint_commands.c_str());
     return 1;
   }
+  // The bridge's reader must have matched this writer too, or the first
+  // samples are not delivered (--no-handshake: the loss test's control).
+  if (!a.flag("no-handshake") && !phalanx::bridge::wait_for_bridge_count(p, names, "joint_commands_writers", 1, 10.0)) {
+    std::fprintf(stderr, "bridge_peer command: the bridge's status never counted a writer on %s\n",
+                 names.joint_commands.c_str());
+    return 1;
+  }
   const auto joints = static_cast<std::size_t>(a.num("joints", 15));
   const double rate = a.num("rate", 1000.0);
   const double duration = a.num("duration", 1e9);
@@ -130,6 +139,9 @@ int command(const Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
   std::printf("bridge_peer command: publishing at %.0f Hz\n", rate);
   std::fflush(stdout);
+  std::int64_t written = 0;
+  std::int64_t failed = 0;  // dds_write refused (a reliable writer's history full past max_blocking_time)
+  std::string last_error;
   for (std::int64_t k = 0;; ++k) {
     const double ts = static_cast<double>(k) / rate;
     if (ts > duration) break;
@@ -138,9 +150,17 @@ int command(const Args& a) {
       data[j] = ramp ? std::min(2e-4 * static_cast<double>(k), 1.2)
                      : amplitude * (1.0 - std::cos(2.0 * std::numbers::pi * 0.5 * ts));
     }
-    dds_write(w, &m);
+    const dds_return_t rc = dds_write(w, &m);
+    if (rc == DDS_RETCODE_OK) {
+      ++written;
+    } else {
+      ++failed;
+      last_error = dds_strretcode(rc);
+    }
     std::this_thread::sleep_until(t0 + period * (k + 1));
   }
+  std::printf("bridge_peer command: {\"written\": %lld, \"write_failures\": %lld, \"last_error\": \"%s\"}\n",
+              static_cast<long long>(written), static_cast<long long>(failed), last_error.c_str());
   // Reliable: let the last samples be acknowledged before leaving.
   dds_wait_for_acks(w, DDS_SECS(2));
   dds_delete(p);

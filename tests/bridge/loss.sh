@@ -17,23 +17,28 @@ trap cleanup_hosts EXIT
 rm -rf "$out" && mkdir -p "$out"
 lossy="<Internal><Test><XmitLossiness>200</XmitLossiness></Test></Internal>"
 setup_hosts "${4:-}" "$lossy" "$lossy"
+domain=63  # its own (other DDS tests run in parallel)
 
-CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --sim-state none --name lossy \
+CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --domain $domain --sim-state none --name lossy \
   --param command_deadline=0.2 --param max_command_age=2 --log "$out/bus.log" --stats "$out/bridge.json" >"$out/bridge.out" 2>&1 &
 bridge=$!
 pids+=("$bridge")
 wait_for "$out/bridge.out" "on DDS domain" 60 || exit 1
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --hands lossy --duration 4 --out "$out/listen.json" \
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --domain $domain --hands lossy --duration 4 --out "$out/listen.json" \
   >"$out/listen.out" 2>&1 &
 listener=$!
 pids+=("$listener")
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --hand lossy --rate 500 --duration 1.998 --ramp \
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --domain $domain --hand lossy --rate 500 --duration 1.998 --ramp \
   --station lossy >"$out/cmd.out" 2>&1
 wait "$listener"
 kill -TERM "$bridge"
 wait "$bridge"
 
 fail=0
+writes=$(grep -o '{"written".*}' "$out/cmd.out")
+echo "station: $writes"
+python3 -c "import json,sys; w = json.loads(sys.argv[1]); sys.exit(0 if w['written'] == 1000 and w['write_failures'] == 0 else 1)" "$writes" \
+  || { echo "FAIL: the station could not write every command"; fail=1; }
 order=$("$peer" check-order --log "$out/bus.log" --node 1) || { echo "FAIL: commands out of order"; fail=1; }
 echo "commands on the bus (1000 sent, 20 % of the packets dropped): $order"
 python3 - "$out" <<'PY' || fail=1
@@ -41,8 +46,11 @@ import json, sys
 out = sys.argv[1]
 b = json.load(open(out + "/bridge.json"))
 l = json.load(open(out + "/listen.json"))["lossy"]
-print(f"bridge: {b['commands_accepted']} commands accepted, {b['joint_states']} joint states written, "
-      f"{b['loops']} loops in {b['wall_s']:.1f} s; subscriber: {l['states']} joint states")
+c = b["command_to_rpdo_us"]
+print(f"bridge: {b['commands_accepted']} commands accepted, {b['commands_refused']} refused, {b['holds']} holds, "
+      f"{b['joint_states']} joint states written, {b['loops']} loops in {b['wall_s']:.1f} s; "
+      f"subscriber: {l['states']} joint states ({100.0 * l['states'] / max(b['joint_states'], 1):.0f} %)")
+print(f"command -> RPDO1 under loss: median {c['median'] / 1e3:.1f} ms, p99 {c['p99'] / 1e3:.1f} ms")
 ok = b["commands_accepted"] == 1000
 ok = ok and 0 < l["states"] < b["joint_states"]
 ok = ok and b["loops"] > 0.5 * b["wall_s"] / 0.001  # the loop was not stalled by the losses

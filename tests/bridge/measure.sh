@@ -22,19 +22,20 @@ here=$(dirname "$0")
 trap cleanup_hosts EXIT
 rm -rf "$out" && mkdir -p "$out"
 setup_hosts "${4:-}"
+domain=64  # its own (other DDS tests run in parallel)
 
 for k in 1 2 3 4; do
-  CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --sim-state none --name hand$k --param max_command_age=2 \
+  CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --domain $domain --sim-state none --name hand$k --param max_command_age=2 \
     --log "$out/bus$k.log" --stats "$out/bridge$k.json" >"$out/bridge$k.out" 2>&1 &
   eval "bridge$k=$!"
   pids+=("$!")
 done
 for k in 1 2 3 4; do wait_for "$out/bridge$k.out" "on DDS domain" 60 || exit 1; done
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --hands hand1,hand2,hand3,hand4 --duration 12 \
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --domain $domain --hands hand1,hand2,hand3,hand4 --duration 12 \
   --out "$out/listen.json" >"$out/listen.out" 2>&1 &
 listener=$!
 pids+=("$listener")
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --hand hand1 --rate 1000 --duration 10.5 --station measure \
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --domain $domain --hand hand1 --rate 1000 --duration 10.5 --station measure \
   >"$out/cmd.out" 2>&1
 wait "$listener"
 for k in 1 2 3 4; do eval "kill -TERM \$bridge$k"; done

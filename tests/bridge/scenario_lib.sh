@@ -22,8 +22,10 @@ cleanup_hosts() {
 }
 
 # cyclone_uri IFACE PEER [EXTRA_XML]
+# SPDPInterval 200 ms (default 30 s): under injected loss a lost discovery
+# packet is repeated within the run, not after it.
 cyclone_uri() {
-  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers><Peer Address=\"$2\"/></Peers></Discovery>${3:-}</Domain></CycloneDDS>"
+  echo "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"$1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><SPDPInterval>200 ms</SPDPInterval><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex><Peers><Peer Address=\"$2\"/></Peers></Discovery>${3:-}</Domain></CycloneDDS>"
 }
 
 try_netns() {

@@ -18,6 +18,8 @@ here=$(dirname "$0")
 trap cleanup_hosts EXIT
 rm -rf "$out" && mkdir -p "$out"
 setup_hosts "${4:-}"
+# A domain of its own (other DDS tests run in parallel; loopback shares the interface).
+domain=$([ "${4:-}" = loopback ] && echo 62 || echo 61)
 
 deadline=0.05
 hold=0.2
@@ -25,22 +27,22 @@ hold=0.2
 # clock, and a loaded CI host may run the paced simulation late: 50 ms slack.
 bound=$(awk "BEGIN { print $deadline + $hold + 0.01 + 0.05 }")
 
-CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --sim-state none --name handA \
+CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --domain $domain --sim-state none --name handA \
   --param command_deadline=$deadline --param hold_time=$hold --param max_command_age=2 \
   --log "$out/bus.log" --stats "$out/bridge.json" >"$out/bridge.out" 2>&1 &
 bridge=$!
 pids+=("$bridge")
 wait_for "$out/bridge.out" "on DDS domain" 60 || exit 1
 
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --hands handA --duration 6 --out "$out/listen.json" \
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --domain $domain --hands handA --duration 6 --out "$out/listen.json" \
   >"$out/listen.out" 2>&1 &
 listener=$!
 pids+=("$listener")
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" bad-input --hand handA --out "$out/bad.json" >"$out/bad.out" 2>&1
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" bad-input --domain $domain --hand handA --out "$out/bad.json" >"$out/bad.out" 2>&1
 bad_rc=$?
 t_stream=$(date +%s.%N)
 
-CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --hand handA --rate 1000 --station glove >"$out/cmd.out" 2>&1 &
+CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --domain $domain --hand handA --rate 1000 --station glove >"$out/cmd.out" 2>&1 &
 commander=$!
 pids+=("$commander")
 wait_for "$out/cmd.out" "publishing" 20 || exit 1
