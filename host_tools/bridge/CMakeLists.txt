@@ -32,9 +32,10 @@ target_link_libraries(phalanx_ros_types PUBLIC CycloneDDS::ddsc)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 # The bridge's decisions and its wire (no bus): topics and QoS, the command
 # gate, stream safety, trajectories, joint names.
-add_library(phalanx_bridge_core STATIC topics.cpp command_gate.cpp trajectory_player.cpp joint_names.cpp)
+add_library(phalanx_bridge_core STATIC topics.cpp command_gate.cpp trajectory_player.cpp joint_names.cpp
+  teleop_station.cpp)
 target_include_directories(phalanx_bridge_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(phalanx_bridge_core PUBLIC phalanx_ros_types CycloneDDS::ddsc PkgConfig::URDFDOM
+target_link_libraries(phalanx_bridge_core PUBLIC phalanx_ros_types CycloneDDS::ddsc PkgConfig::URDFDOM phalanx_glove
   PRIVATE phalanx_warnings)
 # The bridge on a bus: the CAN side and the loop.
 add_library(phalanx_bridge STATIC hand_link.cpp dds_bridge.cpp)

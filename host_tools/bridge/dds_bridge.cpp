@@ -2,6 +2,7 @@
 #include "host_tools/bridge/dds_bridge.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +30,12 @@ constexpr std::uint8_t kLevelError = 2;
 
 double seconds(host::Micros t) { return static_cast<double>(t.count()) * 1e-6; }
 
+std::string fixed1(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
 std::string hex32(std::uint32_t v) {
   char b[16];
   std::snprintf(b, sizeof b, "0x%08" PRIX32, v);
@@ -43,7 +50,8 @@ struct DdsBridge::Impl {
         o(opt),
         names(topic_names(opt.hand_name)),
         gate(std::move(limits), static_cast<double>(opt.params.max_command_age)),
-        safety(opt.params) {}
+        safety(opt.params),
+        teleop_cfg(opt.params.teleop_shaping()) {}
   ~Impl() {
     if (participant > 0) dds_delete(participant);
   }
@@ -66,14 +74,18 @@ struct DdsBridge::Impl {
 
   std::vector<double> refs;     // hand order, rad: what the fingers were last sent
   std::vector<double> scratch;  // hand order, the command being checked
-  double last_teleop_t = 0.0;
+  glove::TeleopShapingConfig teleop_cfg;
+  std::vector<double> teleop_filtered;  // hand order, the teleop low-pass state
+  bool teleop_started = false;          // a teleop sample was shaped since the stream (re)started
+  std::int64_t teleop_last_ns = 0;      // its source timestamp
   double next_keepalive = 0.0;
   double next_status = 0.0;
   double next_poll = 0.0;
   double next_traj = 0.0;
   double last_status = -1.0;
   bool status_pending = false;
-  std::string last_event;  // hold / idle / takeover, for the status
+  std::array<std::uint32_t, 3> writers{};  // matched writers: joint_commands, teleop_references, joint_trajectory
+  std::string last_event;                  // hold / idle / takeover, for the status
 
   // One JointState per finger, over storage that lives as long as the bridge.
   struct StateMsg {
@@ -132,6 +144,7 @@ DdsBridge::DdsBridge(host::HostBus& bus, const board::sim_hand::HandDescription&
 
   m.refs.assign(map_.size(), 0.0);
   m.scratch.assign(map_.size(), 0.0);
+  m.teleop_filtered.assign(map_.size(), 0.0);
   m.states.resize(hand.fingers.size());
   for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
     Impl::StateMsg& s = m.states[f];
@@ -165,6 +178,9 @@ void DdsBridge::prepare() {
   m.gate = CommandGate(std::move(limits), static_cast<double>(m.o.params.max_command_age));
   link_.start();
 }
+
+const std::vector<double>& DdsBridge::references() const { return impl_->refs; }
+bool DdsBridge::idle() const { return impl_->safety.state() == StreamState::idle; }
 
 std::string DdsBridge::state_text() const {
   const Impl& m = *impl_;
@@ -202,13 +218,12 @@ void DdsBridge::step() {
         break;
       case SafetyAction::start_run:
         measured_refs();
-        m.last_teleop_t = t;
+        m.teleop_started = false;
         for (std::size_t f = 0; f < link_.fingers().size(); ++f) link_.send_command(f, pdo::kCommandRun);
         break;
       case SafetyAction::enter_hold:
         ++stats_.holds;
-        m.last_event = "hold: no command for " + std::to_string(static_cast<int>(p.command_deadline * 1e3F)) +
-                       " ms, reference frozen";
+        m.last_event = "hold: the command stream paused, reference frozen";
         m.status_pending = true;
         break;
       case SafetyAction::enter_idle:
@@ -216,6 +231,7 @@ void DdsBridge::step() {
         for (std::size_t f = 0; f < link_.fingers().size(); ++f) link_.send_command(f, pdo::kCommandIdle);
         m.gate.release();
         m.player.stop();
+        m.teleop_started = false;
         m.last_event = "idle after " + std::to_string(static_cast<int>(p.hold_time * 1e3F)) + " ms of hold";
         m.status_pending = true;
         break;
@@ -228,8 +244,28 @@ void DdsBridge::step() {
   };
   auto on_frame = [this](const drivers::CanFrame& f) { handle_frame(f); };
 
+  // Teleop references (the glove station's mapped angles, already clamped
+  // into the ranges by the gate, in m.scratch) shaped as local teleoperation
+  // shapes them (glove::shape_joint: clamp, low-pass, rate limit), over the
+  // interval between the station's source timestamps; the rate limit is
+  // also at most each finger's own velocity_max. The state is m.refs (what
+  // the fingers were last sent) and m.teleop_filtered.
+  auto shape_teleop = [&](std::int64_t source_ns) {
+    const bool forward = m.teleop_started && source_ns >= m.teleop_last_ns;
+    const auto dt_us = forward ? static_cast<std::uint64_t>((source_ns - m.teleop_last_ns) / 1000) : 0U;
+    const glove::ShapingStep step = glove::shaping_step(m.teleop_cfg, forward, dt_us);
+    const double dt = step.reach / static_cast<double>(m.teleop_cfg.velocity_max);
+    for (std::size_t j = 0; j < map_.size(); ++j) {
+      glove::ShapingStep sj = step;
+      sj.reach = std::min(step.reach, link_.fingers()[map_.slot(j).finger].ranges.velocity_max * dt);
+      const glove::JointBounds b{m.gate.limits()[j].lo, m.gate.limits()[j].hi};
+      (void)glove::shape_joint(m.scratch[j], b, sj, m.teleop_started, m.teleop_filtered[j], m.refs[j]);
+    }
+    m.teleop_started = true;
+    m.teleop_last_ns = source_ns;
+  };
   // Commands: Float64MultiArray streams (refused out of range), teleop
-  // references (clamped, rate limited by each finger's velocity_max).
+  // references (clamped, then shaped as above).
   auto take_arrays = [&](dds_entity_t reader, bool teleop) {
     for (;;) {
       void* buf[kTakeBatch] = {};
@@ -257,16 +293,14 @@ void DdsBridge::step() {
         }
         ++stats_.commands_accepted;
         m.player.stop();
-        act(m.safety.on_command(t, t));
         if (teleop) {
-          const double dt = std::max(t - m.last_teleop_t, 0.0);
-          for (std::size_t j = 0; j < map_.size(); ++j) {
-            const double reach = link_.fingers()[map_.slot(j).finger].ranges.velocity_max * dt;
-            m.scratch[j] = std::clamp(m.scratch[j], m.refs[j] - reach, m.refs[j] + reach);
-          }
-          m.last_teleop_t = t;
+          act(m.safety.on_teleop(t));
+          shape_teleop(in.source_ns);
+        } else {
+          act(m.safety.on_command(t, t));
+          m.teleop_started = false;  // a teleop stream after this one starts afresh from these references
+          std::copy(m.scratch.begin(), m.scratch.end(), m.refs.begin());
         }
-        std::copy(m.scratch.begin(), m.scratch.end(), m.refs.begin());
         send_refs();
         if (stats_.command_to_rpdo_us.size() < kLatencyCap) {
           stats_.command_to_rpdo_us.push_back(static_cast<double>(dds_time() - in.source_ns) * 1e-3);
@@ -321,6 +355,17 @@ void DdsBridge::step() {
     dds_return_loan(m.r_trajectory, buf, n);
   }
 
+  // A station's writer matched or gone: the status says so at once (a
+  // station waits for its writer to be counted there before it streams:
+  // DDS gives a volatile reader nothing written before it matched).
+  for (std::size_t k = 0; k < m.writers.size(); ++k) {
+    dds_subscription_matched_status_t ms{};
+    const dds_entity_t rd = k == 0 ? m.r_commands : (k == 1 ? m.r_teleop : m.r_trajectory);
+    if (dds_get_subscription_matched_status(rd, &ms) >= 0 && ms.current_count != m.writers[k]) {
+      m.writers[k] = ms.current_count;
+      m.status_pending = true;
+    }
+  }
   // A command writer that is gone (its participant left or lost) is a
   // stopped stream at once, without waiting for the deadline.
   dds_liveliness_changed_status_t lc{};
@@ -410,8 +455,8 @@ namespace phalanx::bridge {
 
 // The status topic: one DiagnosticStatus for the bridge (state, owner,
 // refusals, the bus) and one per finger (mode, fault, parameter-set CRC,
-// frames). Built fresh each time (not the hot path: status_period, or a
-// refusal at most every 10 ms).
+// frames, motor temperatures and the finger's CAN controller counters). Built fresh each time (not the hot path:
+// status_period, or a refusal at most every 10 ms).
 void DdsBridge::publish_status(double t) {
   Impl& m = *impl_;
   m.last_status = t;
@@ -436,6 +481,9 @@ void DdsBridge::publish_status(double t) {
               {"commands_refused", std::to_string(stats_.commands_refused)},
               {"last_refusal", stats_.last_refusal},
               {"last_event", m.last_event},
+              {"joint_commands_writers", std::to_string(m.writers[0])},
+              {"teleop_references_writers", std::to_string(m.writers[1])},
+              {"joint_trajectory_writers", std::to_string(m.writers[2])},
               {"bus", m.bus.name()},
               {"bus_state", bc.send_errors == 0 ? "ok" : "send errors: " + bc.last_error},
               {"bus_frames_rx", std::to_string(bc.frames_rx)},
@@ -461,9 +509,20 @@ void DdsBridge::publish_status(double t) {
                 {"emcy_frames", std::to_string(f.emcy_frames)},
                 {"last_emcy_code", hex32(f.last_emcy_code)},
                 {"slow_read", f.poll_error.empty() ? "ok" : f.poll_error},
-                // Neither is in the finger's object dictionary today (README, "The hand on DDS").
-                {"temperature", "not on the bus"},
-                {"can_error_counters", "not on the bus"}};
+                {"slow_reads", std::to_string(f.slow_reads)}};
+    // By SDO at slow_poll_period per value (hand_link.hpp): "-" until read once.
+    for (std::size_t k = 0; k < f.temperature_c.size(); ++k) {
+      e.values.emplace_back("temperature_motor" + std::to_string(k + 1) + "_degC",
+                            f.have_temperature ? fixed1(f.temperature_c[k]) : std::string("-"));
+    }
+    auto counter = [&](const char* key, std::uint32_t v) {
+      e.values.emplace_back(key, f.have_can ? std::to_string(v) : std::string("-"));
+    };
+    counter("can_tec", f.can.tec);
+    counter("can_rec", f.can.rec);
+    counter("can_bus_off_events", f.can.bus_off_events);
+    counter("can_rx_overruns", f.can.rx_overruns);
+    counter("can_tx_errors", f.can.tx_errors);
     entries.push_back(std::move(e));
   }
   std::vector<std::vector<ros::KeyValue>> kvs(entries.size());

@@ -72,6 +72,9 @@ class DdsBridge {
   [[nodiscard]] const BridgeStats& stats() const { return stats_; }
   [[nodiscard]] const JointMap& joints() const { return map_; }
   [[nodiscard]] HandLink& link() { return link_; }
+  /// The references the fingers were last sent (hand order, rad; tests).
+  [[nodiscard]] const std::vector<double>& references() const;
+  [[nodiscard]] bool idle() const;
   /// The status topic's text of the bridge's state ("active, station glove-pc").
   [[nodiscard]] std::string state_text() const;
 

@@ -123,11 +123,43 @@ void HandLink::send_command(std::size_t finger, std::uint8_t command) {
 void HandLink::poll_slow(const std::function<void(const drivers::CanFrame&)>& on_frame) {
   if (fingers_.empty()) return;
   FingerLink& f = fingers_[next_poll_];
-  next_poll_ = (next_poll_ + 1) % fingers_.size();
+  const std::size_t k = next_value_;
+  next_value_ = (next_value_ + 1) % kSlowValues;
+  if (next_value_ == 0) next_poll_ = (next_poll_ + 1) % fingers_.size();
   host::SdoClient sdo(bus_, f.node);
   sdo.set_listener(on_frame);
+  constexpr std::size_t kFirstTemperature = 1;
+  constexpr std::size_t kFirstCounter = kFirstTemperature + 3;
   try {
-    f.param_crc = sdo.read_u32(canopen::kParamSetIndex, canopen::param_set_sub::kCommittedCrc);
+    if (k == 0) {
+      f.param_crc = sdo.read_u32(canopen::kParamSetIndex, canopen::param_set_sub::kCommittedCrc);
+    } else if (k < kFirstCounter) {
+      const std::size_t m = k - kFirstTemperature;
+      const std::int16_t raw = sdo.read_i16(pdo::kTelemetryIndex, static_cast<std::uint8_t>(pdo::kSubTemperature1 + m));
+      f.temperature_c[m] = static_cast<double>(raw) * static_cast<double>(pdo::kTemperatureLsb);
+      if (m == 2) f.have_temperature = true;
+    } else {
+      const auto sub = static_cast<std::uint8_t>(pdo::kSubTec + (k - kFirstCounter));
+      switch (sub) {
+        case pdo::kSubTec:
+          f.can.tec = sdo.read_u8(pdo::kCanCountersIndex, sub);
+          break;
+        case pdo::kSubRec:
+          f.can.rec = sdo.read_u8(pdo::kCanCountersIndex, sub);
+          break;
+        case pdo::kSubBusOffEvents:
+          f.can.bus_off_events = sdo.read_u32(pdo::kCanCountersIndex, sub);
+          break;
+        case pdo::kSubRxOverruns:
+          f.can.rx_overruns = sdo.read_u32(pdo::kCanCountersIndex, sub);
+          break;
+        default:
+          f.can.tx_errors = sdo.read_u32(pdo::kCanCountersIndex, sub);
+          f.have_can = true;
+          break;
+      }
+    }
+    ++f.slow_reads;
     f.poll_error.clear();
   } catch (const std::exception& e) {
     f.poll_error = e.what();

@@ -6,9 +6,13 @@
 // start (PDOs flow in operational only). While running: decodes TPDO1..4
 // into per-finger telemetry, sends references (RPDO1, rounded inwards so
 // that the finger's float comparison keeps them in range) and commands
-// (RPDO2: run, idle), and reads one finger's slow values by SDO per call of
-// poll_slow() (the parameter-set CRC, 0x2100/4: one expedited upload,
-// ~0.2 % of the bus at the default 1 s).
+// (RPDO2: run, idle), and reads one slow value by SDO per call of
+// poll_slow(), in turn over the fingers' kSlowValues values: the
+// parameter-set CRC (0x2100/4), the three motor temperatures (0x2200/13..15)
+// and the CAN controller's counters (0x2204/1..5). They are on no PDO: one
+// expedited upload is two 8-byte frames, 270 worst-case bits, so one read
+// every 50 ms (the bridge's default slow_poll_period) is 0.54 % of a
+// 1 Mbit/s bus (README, "The hand on DDS").
 //
 // No heap on handle() and send_reference() (the hot path).
 #include <array>
@@ -27,6 +31,18 @@
 
 namespace phalanx::bridge {
 
+/// The finger's CAN controller counters (0x2204), as it last read them.
+struct FingerCanCounters {
+  std::uint8_t tec = 0;
+  std::uint8_t rec = 0;
+  std::uint32_t bus_off_events = 0;
+  std::uint32_t rx_overruns = 0;
+  std::uint32_t tx_errors = 0;
+};
+
+/// The values poll_slow() reads, one per call: CRC, temperatures 1..3, counters 1..5.
+inline constexpr std::size_t kSlowValues = 9;
+
 struct FingerLink {
   std::string name;
   std::uint8_t node = 0;
@@ -37,7 +53,12 @@ struct FingerLink {
   std::uint64_t tpdo_frames = 0;
   std::uint64_t emcy_frames = 0;
   std::uint16_t last_emcy_code = 0;
-  std::string poll_error;  // the last slow read that failed ("" = fine)
+  std::string poll_error;                 // the last slow read that failed ("" = fine)
+  std::array<double, 3> temperature_c{};  // motors 1..3, degC (0x2200/13..15, 0.1 degC)
+  bool have_temperature = false;          // all three read at least once
+  FingerCanCounters can{};
+  bool have_can = false;         // all five read at least once
+  std::uint64_t slow_reads = 0;  // SDO reads that answered
 };
 
 struct BusCounters {
@@ -64,7 +85,8 @@ class HandLink {
   void send_reference(std::size_t finger, const std::array<double, 3>& theta);
   /// RPDO2 command byte (canopen::pdo::kCommand*).
   void send_command(std::size_t finger, std::uint8_t command);
-  /// One SDO read of the next finger in turn; the frames read meanwhile go
+  /// One SDO read: the next of the kSlowValues values of the finger in turn
+  /// (a finger's set, then the next finger); the frames read meanwhile go
   /// to `on_frame` (which calls handle(), so no telemetry is lost).
   void poll_slow(const std::function<void(const drivers::CanFrame&)>& on_frame);
 
@@ -81,7 +103,8 @@ class HandLink {
   std::vector<FingerLink> fingers_;
   std::array<std::int16_t, 128> finger_of_node_{};  // index + 1, 0: not ours
   BusCounters counters_;
-  std::size_t next_poll_ = 0;
+  std::size_t next_poll_ = 0;   // finger
+  std::size_t next_value_ = 0;  // 0..kSlowValues-1
   std::function<void(const drivers::CanFrame&, bool)> tap_;
 };
 

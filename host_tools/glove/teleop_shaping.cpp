@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -112,33 +113,48 @@ void ReferenceShaper::reset(const HandJoints& present) {
   started_ = false;
 }
 
+ShapingStep shaping_step(const TeleopShapingConfig& config, bool started, std::uint64_t dt_us) {
+  // The interval since the last sample (the first one: none, no history).
+  double dt = static_cast<double>(config.max_interval);
+  if (started) dt = std::min(dt, static_cast<double>(dt_us) * 1e-6);
+  ShapingStep s;
+  s.alpha = config.filter_hz > 0.0F
+                ? 1.0 - std::exp(-2.0 * std::numbers::pi * static_cast<double>(config.filter_hz) * dt)
+                : 1.0;
+  s.reach = static_cast<double>(config.velocity_max) * dt;
+  return s;
+}
+
+double shape_joint(double mapped, const JointBounds& b, const ShapingStep& step, bool started, double& filtered,
+                   double& out) {
+  double q = mapped;
+  double beyond = q > b.hi ? q - b.hi : (q < b.lo ? b.lo - q : 0.0);
+  if (!std::isfinite(q)) {
+    q = out;
+    beyond = std::numeric_limits<double>::quiet_NaN();
+  } else if (beyond > 0.0) {
+    q = std::clamp(q, b.lo, b.hi);
+  }
+  // The first sample after reset(): the filter starts on it, the limit still applies.
+  filtered = started ? filtered + step.alpha * (q - filtered) : q;
+  const double d = std::clamp(filtered - out, -step.reach, step.reach);
+  out = std::clamp(out + d, b.lo, b.hi);
+  return beyond;
+}
+
 const HandJoints& ReferenceShaper::shape(const GloveSample& sample) {
   mapped_ = glove::apply(map_, sample);
-  // The interval since the last sample (the first one: none, no history).
-  double dt = static_cast<double>(config_.max_interval);
-  if (started_ && sample.host_time_us >= last_us_) {
-    dt = std::min(dt, static_cast<double>(sample.host_time_us - last_us_) * 1e-6);
-  }
-  const double alpha = config_.filter_hz > 0.0F
-                           ? 1.0 - std::exp(-2.0 * std::numbers::pi * static_cast<double>(config_.filter_hz) * dt)
-                           : 1.0;
-  const double reach = static_cast<double>(config_.velocity_max) * dt;
+  const bool forward = started_ && sample.host_time_us >= last_us_;
+  const ShapingStep step = shaping_step(config_, forward, forward ? sample.host_time_us - last_us_ : 0U);
   bool clamped = false;
   for (std::size_t f = 0; f < kFingers; ++f) {
     for (std::size_t j = 0; j < kJointsPerFinger; ++j) {
-      const JointBounds b = ranges_[f][j];
-      double q = mapped_[f][j];
-      const double beyond = q > b.hi ? q - b.hi : (q < b.lo ? b.lo - q : 0.0);
-      if (beyond > 0.0 || !std::isfinite(q)) {
-        q = std::isfinite(q) ? std::clamp(q, b.lo, b.hi) : out_[f][j];
+      const double beyond = shape_joint(mapped_[f][j], ranges_[f][j], step, started_, filtered_[f][j], out_[f][j]);
+      if (!(beyond == 0.0)) {  // beyond the range, or not finite
         ++clamps_.count[f][j];
         clamps_.worst[f][j] = std::max(clamps_.worst[f][j], std::isfinite(beyond) ? beyond : 0.0);
         clamped = true;
       }
-      // The first sample after reset(): the filter starts on it, the limit still applies.
-      filtered_[f][j] = started_ ? filtered_[f][j] + alpha * (q - filtered_[f][j]) : q;
-      const double step = std::clamp(filtered_[f][j] - out_[f][j], -reach, reach);
-      out_[f][j] = std::clamp(out_[f][j] + step, b.lo, b.hi);
     }
   }
   if (clamped) ++clamps_.samples_clamped;

@@ -66,6 +66,22 @@ struct TeleopShapingConfig {
   [[nodiscard]] control::Validation validate() const { return control::validate_ranges(*this); }
 };
 
+/// Steps 2-5 for one joint, shared by ReferenceShaper and the DDS bridge's
+/// teleop topic (host_tools/bridge: the glove station on another machine
+/// publishes the mapped angles, the bridge shapes them the same way).
+struct ShapingStep {
+  double alpha = 1.0;  // the low-pass's weight of the new sample
+  double reach = 0.0;  // rad, the most the reference may move this sample
+};
+/// The step of a sample `dt_us` after the previous one (`started`: there was one).
+[[nodiscard]] ShapingStep shaping_step(const TeleopShapingConfig& config, bool started, std::uint64_t dt_us);
+/// Clamps `mapped` into `b` (a non-finite value holds `out`), filters it into
+/// `filtered` and moves `out` towards it by at most the step's reach, inside
+/// `b`. Returns how far `mapped` lay beyond the range (0: inside; NaN for a
+/// non-finite value).
+double shape_joint(double mapped, const JointBounds& b, const ShapingStep& step, bool started, double& filtered,
+                   double& out);
+
 /// Per joint: how many samples were clamped and the largest excursion.
 struct ClampReport {
   std::array<std::array<std::uint32_t, kJointsPerFinger>, kFingers> count{};

@@ -35,6 +35,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host_tools/bridge/bridge_error.hpp"
+#include "host_tools/bridge/teleop_station.hpp"
 #include "host_tools/canopen/node_identity.hpp"
 #include "host_tools/canopen/sdo_client.hpp"
 #include "host_tools/glove/live_source.hpp"
@@ -75,6 +77,11 @@ struct TeleopArgs {
   double warmup_s = 0.5;
   double status_s = 1.0;
   bool fast = false;
+  // --dds: the glove station on another machine (issue 12)
+  bool dds = false;
+  std::uint32_t domain = 0;
+  std::string hand_name = "hand";
+  std::string station = "glove";
 };
 
 /// The joint ranges of the hand's URDF (the session intersects them with
@@ -184,6 +191,53 @@ nlohmann::json to_json(const glove::TeleopResult& r) {
   return j;
 }
 
+/// --dds: no bus. The mapped angles of every glove sample go to the bridge
+/// of hand --name on --domain (host_tools/bridge/teleop_station.hpp), which
+/// shapes them and applies the timeouts as local teleoperation does.
+int run_dds_station(const TeleopArgs& a, const glove::HandMap& map, glove::GloveSource& source) {
+  if (a.fast) throw BadInput("--fast: a DDS station keeps the wall clock's pace");
+  if (!a.can.bus.empty() && a.can.bus != "sim") throw BadInput("--dds: the station writes to no bus (drop --bus)");
+  board::sim_hand::HandDescription hand;
+  try {
+    hand = a.can.hand_file.empty() ? board::sim_hand::default_hand()
+                                   : board::sim_hand::load_hand_description(a.can.hand_file);
+  } catch (const std::exception& e) {
+    throw BadInput("--hand " + a.can.hand_file + ": " + e.what());
+  }
+  bridge::TeleopStationOptions o;
+  o.hand_name = a.hand_name;
+  o.domain = a.domain;
+  o.station = a.station;
+  std::unique_ptr<bridge::TeleopStation> station;
+  try {
+    station = std::make_unique<bridge::TeleopStation>(hand, o);
+  } catch (const bridge::BridgeError& e) {
+    throw BadInput(std::string("glove teleop --dds: ") + e.what());
+  }
+  if (!station->wait_for_bridge()) {
+    std::fprintf(stderr, "phalanx: glove teleop --dds: no bridge reads %s on DDS domain %u after %.0f s\n",
+                 station->topic().c_str(), a.domain, o.match_timeout_s);
+    return kExitFailure;
+  }
+  std::printf("teleoperating hand '%s' over DDS domain %u (%s, station %s), real time\n", a.hand_name.c_str(), a.domain,
+              station->topic().c_str(), a.station.c_str());
+  std::fflush(stdout);
+  g_interrupted.store(false);
+  void (*previous)(int) = std::signal(SIGINT, on_teleop_sigint);
+  const bridge::TeleopStationResult r = station->run(source, map, g_interrupted);
+  std::signal(SIGINT, previous);
+  std::printf("stopped: %s; %llu samples published in %.1f s (the bridge idles the hand after its stall timeout)\n",
+              r.stop_reason.c_str(), static_cast<unsigned long long>(r.samples), r.duration_s);
+  if (!a.json_out.empty()) {
+    nlohmann::json j;
+    j["samples"] = r.samples;
+    j["duration_s"] = r.duration_s;
+    j["stop_reason"] = r.stop_reason;
+    std::ofstream(a.json_out) << j.dump(2) << "\n";
+  }
+  return g_interrupted.load() ? kExitInterrupted : kExitOk;
+}
+
 int run_teleop(TeleopArgs a) {
   // What the command line and the files alone decide, before the bus is opened.
   if (!a.port.empty() && !a.replay.empty()) throw BadInput("glove teleop: give --replay or --port, not both");
@@ -251,6 +305,13 @@ int run_teleop(TeleopArgs a) {
     }
   }
 
+  if (a.dds) {
+    if (reader) live.emplace(*reader);
+    const int rc = live ? run_dds_station(a, map, *live) : run_dds_station(a, map, *replay);
+    if (live) live->stop();
+    if (reader) reader->close();
+    return rc;
+  }
   a.can.realtime = !a.fast;
   CanSession s(a.can);
   std::vector<glove::TeleopFinger> fingers;
@@ -359,6 +420,12 @@ void register_glove_teleop(CLI::App& app, std::vector<std::pair<CLI::App*, Runne
   cmd->add_option("--save-replay", a->save_replay, "write the replayed samples as a recording");
   cmd->add_option("--json", a->json_out, "write the result as JSON");
   cmd->add_option("--urdf", a->urdf, "the hand's URDF (default: the shipped board/sim_hand/hand.urdf)");
+  cmd->add_flag("--dds", a->dds,
+                "publish the mapped references to the bridge of --name on --domain instead of a bus "
+                "(the bridge shapes them: phalanx bridge --list-params, teleop_*)");
+  cmd->add_option("--domain", a->domain, "--dds: DDS domain id")->capture_default_str();
+  cmd->add_option("--name", a->hand_name, "--dds: the hand's name (topics rt/<name>/...)")->capture_default_str();
+  cmd->add_option("--station", a->station, "--dds: this station's name (the bridge's owner)")->capture_default_str();
   out.emplace_back(cmd, [a] { return run_teleop(*a); });
 }
 

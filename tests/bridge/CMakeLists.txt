@@ -7,6 +7,9 @@ if(NOT TARGET phalanx_bridge_core)
 endif()
 phalanx_add_test(test_bridge_wire SOURCES test_bridge_wire.cpp LIBS phalanx_bridge_core LABELS bridge)
 phalanx_add_test(test_bridge_logic SOURCES test_bridge_logic.cpp LIBS phalanx_bridge_core LABELS bridge)
+# The glove station on DDS and the slow SDO values, in process on the
+# simulated hand paced to the clock (domain 71; ~2 s each).
+phalanx_add_test(test_bridge_teleop SOURCES test_bridge_teleop.cpp LIBS phalanx_bridge LABELS bridge)
 
 # The station of the scenarios: a command publisher, a subscriber, the bus-log checks.
 add_executable(bridge_peer bridge_peer.cpp)
@@ -14,8 +17,9 @@ target_link_libraries(bridge_peer PRIVATE phalanx_bridge phalanx_warnings)
 target_include_directories(bridge_peer PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Each scenario runs real processes paced to the clock (bridge + simulated
-# hand, the station): two_hosts ~10 s, loopback ~10 s, loss ~8 s; measure is
-# the gated measurement (four bridges, 10 000 samples: ~25 s, budget 90 s).
+# hand, the station), each on a DDS domain of its own (61..64): two_hosts
+# ~10 s, loopback ~10 s, loss ~8 s; measure is the gated measurement (four
+# bridges, 10 000 samples: 14 s here, budget 60 s).
 set(bridge_scenario_dir ${CMAKE_CURRENT_BINARY_DIR}/scenarios)
 foreach(scenario IN ITEMS two_hosts loss measure)
   add_test(NAME bridge.${scenario}
@@ -27,13 +31,10 @@ add_test(NAME bridge.two_hosts_loopback
           ${bridge_scenario_dir}/two_hosts_loopback loopback)
 set_tests_properties(bridge.two_hosts bridge.two_hosts_loopback bridge.loss PROPERTIES
   LABELS bridge TIMEOUT 90 RESOURCE_LOCK bridge_dds)
-# Loss: in this session's runs 933, then (writers keep all) 991 of 1000
-# commands reached the bus, in order, never backwards: not yet all of them.
-set_tests_properties(bridge.loss PROPERTIES DISABLED TRUE)
-# Not yet run through `phalanx bridge --stats` on this machine (the session's
-# build did not reach it): disabled until the integrator has seen it pass.
-set_tests_properties(bridge.measure PROPERTIES LABELS "bridge;measure" TIMEOUT 120 RESOURCE_LOCK bridge_dds
-  DISABLED TRUE)
+# Loss: 1000 of 1000 commands on the bus in order since the stations' writers
+# block up to 1 s instead of 100 ms at a full history (topics.hpp,
+# kStationMaxBlocking; with 100 ms 13 of 1000 were dropped by dds_write).
+set_tests_properties(bridge.measure PROPERTIES LABELS "bridge;measure" TIMEOUT 60 RESOURCE_LOCK bridge_dds)
 
 # Benchmarks (label "benchmark", as tests/bench): the cost per finger sample
 # and the heap allocations on the hot path, the bridge's and CycloneDDS's apart.
@@ -41,4 +42,4 @@ add_executable(bench_bridge bench_bridge.cpp ${PROJECT_SOURCE_DIR}/tests/support
 target_link_libraries(bench_bridge PRIVATE phalanx_bridge benchmark::benchmark phalanx_warnings)
 target_include_directories(bench_bridge PRIVATE ${PROJECT_SOURCE_DIR})
 add_test(NAME bench_bridge COMMAND bench_bridge --benchmark_min_time=0.2 --benchmark_counters_tabular=true)
-set_tests_properties(bench_bridge PROPERTIES LABELS benchmark DISABLED TRUE)  # not yet run (see bridge.measure)
+set_tests_properties(bench_bridge PROPERTIES LABELS benchmark)
