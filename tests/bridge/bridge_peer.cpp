@@ -5,6 +5,7 @@
 //
 //   bridge_peer command --hand H [--domain N] [--rate HZ] [--duration S]
 //                       [--station NAME] [--ramp] [--joints N] [--no-handshake]
+//                       [--max-blocking S]
 //       Float64MultiArray on rt/H/joint_commands: every flex and pip joint
 //       A (1 - cos(2 pi 0.5 t)) (abd 0), from rest at 0; --ramp: a ramp of
 //       2e-4 rad per sample instead (the loss test checks its order). Starts
@@ -112,6 +113,10 @@ int command(const Args& a) {
   const dds_entity_t t =
       dds_create_topic(p, ros::kFloat64MultiArrayDesc, names.joint_commands.c_str(), nullptr, nullptr);
   const Qos q = phalanx::bridge::command_writer_qos(0.05);
+  if (a.flag("max-blocking")) {  // the loss test's control: rclcpp's 100 ms
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE,
+                         static_cast<dds_duration_t>(a.num("max-blocking", 1.0) * 1e9));
+  }
   const dds_entity_t w = dds_create_writer(p, t, q.get(), nullptr);
   if (!wait_matched(w, 10.0)) {
     std::fprintf(stderr, "bridge_peer command: no bridge on %s\n", names.joint_commands.c_str());

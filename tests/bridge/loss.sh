@@ -7,6 +7,8 @@
 # stalling the bridge (its loop keeps its rate, states keep flowing).
 #
 # usage: loss.sh PHALANX BRIDGE_PEER OUTDIR [loopback]
+# PHALANX_LOSS_PEER_ARGS: more arguments of the station (the control run:
+# "--max-blocking 0.1", rclcpp's blocking time, drops commands in dds_write).
 set -u
 phalanx=$1
 peer=$2
@@ -29,7 +31,7 @@ CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" listen --domain $domain --hands loss
 listener=$!
 pids+=("$listener")
 CYCLONEDDS_URI=$URI_B "${RUN_B[@]}" "$peer" command --domain $domain --hand lossy --rate 500 --duration 1.998 --ramp \
-  --station lossy >"$out/cmd.out" 2>&1
+  --station lossy ${PHALANX_LOSS_PEER_ARGS:-} >"$out/cmd.out" 2>&1
 wait "$listener"
 kill -TERM "$bridge"
 wait "$bridge"
