@@ -17,11 +17,12 @@ target_link_libraries(bridge_peer PRIVATE phalanx_bridge phalanx_warnings)
 target_include_directories(bridge_peer PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Each scenario runs real processes paced to the clock (bridge + simulated
-# hand, the station), each on a DDS domain of its own (61..64): two_hosts
-# ~10 s, loopback ~10 s, loss ~8 s; measure is the gated measurement (four
-# bridges, 10 000 samples: 14 s here, budget 60 s).
+# hand, the station), each on a DDS domain of its own (61..65): two_hosts
+# ~8 s, loopback ~8 s, loss ~8 s, glove_dds (the glove station on the other
+# host) ~5 s; measure is the gated measurement (four bridges, 10 000
+# samples: 14 s here, budget 60 s).
 set(bridge_scenario_dir ${CMAKE_CURRENT_BINARY_DIR}/scenarios)
-foreach(scenario IN ITEMS two_hosts loss measure)
+foreach(scenario IN ITEMS two_hosts loss measure glove_dds)
   add_test(NAME bridge.${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${scenario}.sh $<TARGET_FILE:phalanx> $<TARGET_FILE:bridge_peer>
             ${bridge_scenario_dir}/${scenario})
@@ -29,7 +30,7 @@ endforeach()
 add_test(NAME bridge.two_hosts_loopback
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts.sh $<TARGET_FILE:phalanx> $<TARGET_FILE:bridge_peer>
           ${bridge_scenario_dir}/two_hosts_loopback loopback)
-set_tests_properties(bridge.two_hosts bridge.two_hosts_loopback bridge.loss PROPERTIES
+set_tests_properties(bridge.two_hosts bridge.two_hosts_loopback bridge.loss bridge.glove_dds PROPERTIES
   LABELS bridge TIMEOUT 90 RESOURCE_LOCK bridge_dds)
 # Loss: 1000 of 1000 commands on the bus in order since the stations' writers
 # block up to 1 s instead of 100 ms at a full history (topics.hpp,
