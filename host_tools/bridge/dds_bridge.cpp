@@ -64,6 +64,7 @@ struct DdsBridge::Impl {
   CommandGate gate;
   StreamSafety safety;
   TrajectoryPlayer player;
+  std::vector<UrdfJoint> urdf;  // --urdf: its joints and limits (empty: none given)
 
   dds_entity_t participant = 0;
   dds_entity_t w_states = 0;
@@ -105,10 +106,17 @@ DdsBridge::DdsBridge(host::HostBus& bus, const board::sim_hand::HandDescription&
   if (const control::Validation v = o.params.validate(); !v.ok()) {
     throw BridgeError("bridge parameter " + std::string(v.field) + ": " + std::string(v.reason));
   }
-  if (!o.urdf.empty()) check_against_urdf(map_, urdf_joint_names(o.urdf), o.urdf);
+  std::vector<UrdfJoint> urdf;
+  if (!o.urdf.empty()) {
+    urdf = urdf_joints(o.urdf);
+    std::vector<std::string> names;
+    for (const UrdfJoint& j : urdf) names.push_back(j.name);
+    check_against_urdf(map_, names, o.urdf);
+  }
   // The limits are the fingers' own (prepare()); until then nothing is accepted.
   impl_ = std::make_unique<Impl>(bus, o, std::vector<JointLimits>(map_.size(), JointLimits{0.0, -1.0}));
   Impl& m = *impl_;
+  m.urdf = std::move(urdf);
   m.participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
   if (m.participant < 0) {
     throw BridgeError("DDS domain " + std::to_string(o.domain) + " cannot be joined: " + dds_strretcode(m.participant) +
@@ -175,6 +183,8 @@ void DdsBridge::prepare() {
     limits[j] = {r.lo[s.axis], r.hi[s.axis]};
   }
   Impl& m = *impl_;
+  // The URDF's limits too (--urdf), as local teleoperation intersects them.
+  narrow_to_urdf(limits, map_, m.urdf, m.o.urdf);
   m.gate = CommandGate(std::move(limits), static_cast<double>(m.o.params.max_command_age));
   link_.start();
 }

@@ -53,6 +53,24 @@ class JointMap {
 /// The joint names of a URDF file (urdfdom); throws BridgeError if it cannot be read.
 [[nodiscard]] std::vector<std::string> urdf_joint_names(const std::string& path);
 
+/// A URDF joint with its position limits (rad; `limited` false: continuous/fixed, no limits).
+struct UrdfJoint {
+  std::string name;
+  double lo = 0.0;
+  double hi = 0.0;
+  bool limited = false;
+};
+/// The joints of a URDF file with their limits; throws BridgeError if it cannot be read.
+[[nodiscard]] std::vector<UrdfJoint> urdf_joints(const std::string& path);
+
+struct JointLimits;
+/// Narrows `limits` (hand order, the fingers' committed ranges) to the
+/// URDF's limits of the same joints, as local teleoperation does (the
+/// intersection). Throws BridgeError naming a joint whose two ranges do not
+/// overlap (nothing started).
+void narrow_to_urdf(std::vector<JointLimits>& limits, const JointMap& map, const std::vector<UrdfJoint>& urdf,
+                    const std::string& source);
+
 /// Throws BridgeError listing every joint of `map` that `urdf_joints` lacks
 /// (the hand file and the URDF disagree: nothing is started).
 void check_against_urdf(const JointMap& map, const std::vector<std::string>& urdf_joints, const std::string& source);

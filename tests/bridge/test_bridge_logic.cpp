@@ -181,6 +181,33 @@ TEST(BridgeJoints, ReadsJointNamesFromAUrdfFile) {
   EXPECT_THROW((void)urdf_joint_names("/nonexistent.urdf"), BridgeError);
 }
 
+// --urdf: the limits are the fingers' ranges narrowed to the URDF's, as local
+// teleoperation intersects them; ranges that do not overlap are refused.
+TEST(BridgeJoints, UrdfLimitsNarrowTheFingersRanges) {
+  const std::filesystem::path f = std::filesystem::temp_directory_path() / "phalanx_bridge_test_limits.urdf";
+  std::ofstream(f) << R"(<robot name="h"><link name="palm"/><link name="a"/><link name="b"/>
+    <joint name="thumb_abd" type="revolute"><parent link="palm"/><child link="a"/>
+    <limit lower="-0.2" upper="0.5" effort="1" velocity="1"/></joint>
+    <joint name="thumb_flex" type="continuous"><parent link="a"/><child link="b"/></joint></robot>)";
+  const std::vector<UrdfJoint> urdf = urdf_joints(f.string());
+  std::filesystem::remove(f);
+  const JointMap m(two_fingers());
+  std::vector<JointLimits> limits(m.size(), JointLimits{-0.35, 0.35});
+  narrow_to_urdf(limits, m, urdf, "hand.urdf");
+  EXPECT_DOUBLE_EQ(limits[0].lo, -0.2);  // thumb_abd: [-0.35, 0.35] & [-0.2, 0.5]
+  EXPECT_DOUBLE_EQ(limits[0].hi, 0.35);
+  EXPECT_DOUBLE_EQ(limits[1].lo, -0.35);  // thumb_flex: continuous, no limits
+  EXPECT_DOUBLE_EQ(limits[3].hi, 0.35);   // index_abd: not in the URDF
+  std::vector<JointLimits> apart(m.size(), JointLimits{0.6, 0.9});
+  try {
+    narrow_to_urdf(apart, m, urdf, "hand.urdf");
+    FAIL() << "no refusal";
+  } catch (const BridgeError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint thumb_abd"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("do not overlap"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BridgeTrajectory, ChecksWholeThenInterpolatesFromTheStart) {
   const JointMap m(two_fingers());
   const std::vector<JointLimits> lim(6, JointLimits{-1.0, 1.0});
