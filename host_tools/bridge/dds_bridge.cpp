@@ -110,6 +110,7 @@ DdsBridge::DdsBridge(host::HostBus& bus, const board::sim_hand::HandDescription&
   if (!o.urdf.empty()) {
     urdf = urdf_joints(o.urdf);
     std::vector<std::string> names;
+    names.reserve(urdf.size());
     for (const UrdfJoint& j : urdf) names.push_back(j.name);
     check_against_urdf(map_, names, o.urdf);
   }
