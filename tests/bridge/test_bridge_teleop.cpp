@@ -35,6 +35,10 @@ namespace pdo = phalanx::canopen::pdo;
 // Domains of their own (ctest runs the tests of this file in parallel).
 constexpr std::uint32_t kDomain = 71;
 constexpr std::uint32_t kSlowDomain = 72;
+// Local teleop's default is 50 ms; a loaded 2-core CI host can deschedule
+// this process that long between two samples (the stream would be stopped
+// and restarted, correctly, but then the comparison means nothing): 300 ms.
+constexpr float kStall = 0.3F;
 
 struct Rig {
   explicit Rig(std::uint32_t domain = kDomain)
@@ -51,6 +55,7 @@ struct Rig {
     bridge::BridgeOptions o;
     o.hand_name = "teleop_test";
     o.domain = domain;
+    o.params.teleop_stall_timeout = kStall;
     return o;
   }
   double seconds() { return static_cast<double>(bus.now().count()) * 1e-6; }
@@ -165,15 +170,13 @@ TEST(BridgeTeleop, ShapesAsLocalTeleopAndIdlesAfterTheStallTimeout) {
 
   // The station stops: every finger idle within the stall timeout (+ 2 loops).
   const double last = rig.seconds();
-  const double bound = static_cast<double>(bridge::BridgeParams{}.teleop_stall_timeout) +
-                       2.0 * static_cast<double>(bridge::BridgeParams{}.loop_period);
+  const double bound = static_cast<double>(kStall) + 2.0 * static_cast<double>(bridge::BridgeParams{}.loop_period);
   while (!rig.b.idle() && rig.seconds() < last + 1.0) rig.b.step();
   ASSERT_TRUE(rig.b.idle());
   EXPECT_EQ(rig.idle_frames, 5);
   EXPECT_LE(rig.idle_at - last, bound);
   // (`last` is read after the step that took the sample: up to one loop late.)
-  EXPECT_GE(rig.idle_at - last, static_cast<double>(bridge::BridgeParams{}.teleop_stall_timeout) -
-                                    static_cast<double>(bridge::BridgeParams{}.loop_period));
+  EXPECT_GE(rig.idle_at - last, static_cast<double>(kStall) - static_cast<double>(bridge::BridgeParams{}.loop_period));
   std::printf(
       "teleop over DDS: %d samples, worst difference to local teleop %.3g rad, idle %.1f ms after the "
       "last sample (bound %.1f ms)\n",
