@@ -85,6 +85,36 @@ void BM_FingerSampleToDds(benchmark::State& state) {
 }
 BENCHMARK(BM_FingerSampleToDds);
 
+// The whole bridge in steady state, idle (no station): one iteration = 1 s of
+// bus time of step() on the simulated hand (not paced: as fast as it runs).
+// Per bus-second: 500 joint states (CycloneDDS's 2 allocations each), two
+// status samples (built fresh: allocates, by design) and 20 SDO reads of the
+// slow values (an SdoClient each). The count is the process's: CycloneDDS's
+// own threads and the simulated hand included.
+void BM_BridgeSteadyStatePerBusSecond(benchmark::State& state) {
+  Rig rig;
+  const dds_entity_t p = dds_create_participant(kBenchDomain, nullptr, nullptr);
+  const dds_entity_t t =
+      dds_create_topic(p, phalanx::bridge::ros::kJointStateDesc, "rt/bench/joint_states", nullptr, nullptr);
+  const phalanx::bridge::Qos q = phalanx::bridge::sensor_data_qos();
+  (void)dds_create_reader(p, t, q.get(), nullptr);
+  auto bus_s = [&] { return static_cast<double>(rig.bus.now().count()) * 1e-6; };
+  const double warm = bus_s() + 1.0;
+  while (bus_s() < warm) rig.bridge.step();
+  const std::size_t a0 = phalanx::test::allocation_count();
+  const std::uint64_t s0 = rig.bridge.stats().joint_states;
+  for (auto _ : state) {
+    const double end = bus_s() + 1.0;
+    while (bus_s() < end) rig.bridge.step();
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["allocs_per_bus_s"] = static_cast<double>(phalanx::test::allocation_count() - a0) / n;
+  state.counters["joint_states_per_bus_s"] = static_cast<double>(rig.bridge.stats().joint_states - s0) / n;
+  state.counters["malloc_counted"] = phalanx::test::counts_malloc() ? 1.0 : 0.0;
+  dds_delete(p);
+}
+BENCHMARK(BM_BridgeSteadyStatePerBusSecond)->Iterations(3)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();
