@@ -88,3 +88,8 @@ target_link_libraries(phalanx PRIVATE phalanx_bridge)
 
 # Teleoperation (glove/teleop_*.cpp) drives the fingers over a HostBus.
 target_link_libraries(phalanx_glove PUBLIC phalanx_host_lib)
+
+# The web dashboard (issue 13): civetweb (HTTP + WebSocket), the page with
+# uPlot bundled from npm's lockfile at build time, embedded into the binary.
+add_subdirectory(ui)
+target_link_libraries(phalanx PRIVATE phalanx_ui)

@@ -31,6 +31,7 @@ std::shared_ptr<CanCommands> add_can_commands(CLI::App& app) {
   register_glove_calibration(app, c->commands);
   register_glove_teleop(app, c->commands);
   register_bridge(app, c->commands);
+  register_ui(app, c->commands);
   return c;
 }
 

@@ -37,6 +37,8 @@ void register_glove_io(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>&
 void register_glove_calibration(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& out);
 void register_glove_teleop(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& out);
 void register_bridge(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& out);
+// `phalanx ui`: the web dashboard (host_tools/ui).
+void register_ui(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& out);
 
 /// The `glove` subcommand, created by whichever glove registration runs first.
 [[nodiscard]] CLI::App* glove_command(CLI::App& app);
