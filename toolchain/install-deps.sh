@@ -17,6 +17,10 @@ packages=(
   qemu-system-x86 busybox-static dash iproute2 cpio python3 tshark python3-can
   # The hand description (URDF, issue 11) and the DDS bridge (CycloneDDS C API + idlc, issue 12).
   liburdfdom-dev cyclonedds-dev cyclonedds-tools
+  # The web dashboard (issue 13): civetweb (HTTP + WebSocket); node/npm for the
+  # page's uPlot and the browser test's puppeteer-core (npm ci from lockfiles);
+  # headless chromium for the browser test.
+  libcivetweb-dev nodejs npm chromium
 )
 
 missing=()

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "control/kinematics/finger_kinematics.hpp"
@@ -59,6 +60,13 @@ std::string nmt_text(std::uint8_t s) {
 }
 
 Joints joints_of(const std::array<float, 3>& m) { return bridge::joints_of_motors(m); }
+
+/// A float limit as the double that prints like it (0.01, not 0.00999999977).
+double shortest(float v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.7g", static_cast<double>(v));
+  return std::strtod(b, nullptr);
+}
 
 }  // namespace
 
@@ -577,7 +585,7 @@ CommandResult HandSession::params_table(std::size_t i) {
     d.committed_valid = true;
   }
   std::map<std::string, std::string> values;
-  for (const host::ParamChange& c : host::flatten(d.committed)) values[c.key] = c.to;
+  for (const host::ParamChange& c : host::flatten(d.committed)) values[c.key] = c.from;  // flatten: the value in `from`
   nlohmann::json rows = nlohmann::json::array();
   for (const canopen::ParamEntry& e : Objects::entries()) {
     nlohmann::json r;
@@ -588,8 +596,8 @@ CommandResult HandSession::params_table(std::size_t i) {
     r["help"] = std::string(e.meta.help);
     if (e.type == canopen::ParamType::real32) {
       r["type"] = "real";
-      r["min"] = static_cast<double>(e.meta.min);
-      r["max"] = static_cast<double>(e.meta.max);
+      r["min"] = shortest(e.meta.min);
+      r["max"] = shortest(e.meta.max);
     } else if (e.type == canopen::ParamType::boolean) {
       r["type"] = "bool";
     } else {

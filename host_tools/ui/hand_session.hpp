@@ -115,6 +115,8 @@ class HandSession {
   [[nodiscard]] std::uint64_t samples_total() const { return samples_total_.load(); }
   /// The frame handler of the bus loop (public for the benchmark).
   void on_frame(const drivers::CanFrame& f);
+  /// Every frame in or out: the history and the bus load (public for the benchmark).
+  void record(const drivers::CanFrame& f, bool sent);
 
  private:
   struct FingerDrive {
@@ -145,8 +147,7 @@ class HandSession {
   CommandResult stop_all();
   CommandResult params_table(std::size_t i);
   CommandResult params_candidate(const Command& c, bool commit);
-  void service();                                      // keepalives, jogs, hold -> idle
-  void record(const drivers::CanFrame& f, bool sent);  // history and bus load
+  void service();  // keepalives, jogs, hold -> idle
   void send_ref(std::size_t i, double t);
   void publish_overview();
   void slow_poll();

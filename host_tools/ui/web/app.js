@@ -13,7 +13,7 @@ const JOINT_COLORS = ['#1e88e5', '#43a047', '#e53935'];
 const ui = {
   hand: null, writer: false, ws: null, paused: false, pausedAt: 0, nextId: 1, pending: new Map(),
   rings: [], plots: [], overview: null, lastResult: null, staged: {}, paramRows: [],
-  perf: { intervals: [], latencies: [], lastFrame: 0, frames: 0 },
+  perf: { intervals: [], latencies: [], drawMs: [], lastFrame: 0, frames: 0 },
 };
 window.__ui = ui;
 
@@ -136,7 +136,15 @@ function latestTime() {
 
 function draw() {
   const visible = !$('view-plots').classList.contains('hidden');
-  if (!visible || ui.paused || !ui.hand) return;
+  if (!visible || ui.paused || !ui.hand) {
+    // Not drawn now: their latency would be the time the view was hidden.
+    ui.rings.forEach((r) => { r.undrawn.length = 0; });
+    ui.dirty = true;
+    return;
+  }
+  // Redraw only when a batch came in (every stream period) or the view changed.
+  if (!ui.dirty && ui.rings.every((r) => r.undrawn.length === 0)) return;
+  ui.dirty = false;
   const span = Number($('window').value);
   const t1 = latestTime();
   const t0 = t1 - span;
@@ -161,7 +169,10 @@ function frame(ts) {
   if (ui.perf.intervals.length > 200000) ui.perf.intervals.splice(0, 100000);
   ui.perf.lastFrame = ts;
   ui.perf.frames++;
+  const d0 = performance.now();
   draw();
+  ui.perf.drawMs.push(performance.now() - d0);
+  if (ui.perf.drawMs.length > 100000) ui.perf.drawMs.splice(0, 50000);
   requestAnimationFrame(frame);
 }
 
@@ -317,6 +328,7 @@ async function loadParams() {
   if (!r.ok) { $('param-result').textContent = r.error; $('param-result').className = 'refused'; return; }
   ui.paramRows = r.data.rows;
   ui.staged = {};
+  $('params').dataset.finger = r.data.finger;
   renderParams();
   $('param-diff').textContent = 'committed CRC ' + r.data.crc + ', stored CRC ' + r.data.stored_crc + '; no staged edits';
 }
@@ -438,8 +450,9 @@ function setup() {
 
 document.querySelectorAll('.tab').forEach((t) => { t.onclick = () => showView(t.dataset.view); });
 $('stop').onclick = async () => { const r = await send({ cmd: 'stop' }); log(r.ok ? 'info' : 'error', r.ok ? 'stop: every finger idle' : r.error); };
-$('pause').onclick = () => { ui.paused = !ui.paused; $('pause').textContent = ui.paused ? 'Resume' : 'Pause'; };
-$('detail').onchange = rebuildDetail;
+$('pause').onclick = () => { ui.paused = !ui.paused; ui.dirty = true; $('pause').textContent = ui.paused ? 'Resume' : 'Pause'; };
+$('detail').onchange = () => { rebuildDetail(); ui.dirty = true; };
+$('window').onchange = () => { ui.dirty = true; };
 $('export-csv').onclick = exportCsv;
 $('export-candump').onclick = exportCandump;
 $('param-finger').onchange = loadParams;

@@ -1,0 +1,150 @@
+// Security tests of `phalanx ui` (issue 13), with node's own http/net (no
+// browser): a write without the token gets 403 and changes nothing; a
+// foreign Host or Origin is refused (also a WebSocket upgrade); a 10 MB
+// request is refused (413) and the server carries on; a WebSocket message
+// above the limit closes that connection only; malformed messages get a
+// clear error. Usage: node security.mjs PHALANX OUT_DIR
+import net from 'node:net';
+import { startUi, check } from './ui_process.mjs';
+
+const [phalanx, outDir] = process.argv.slice(2);
+const failures = [];
+
+function request(port, { method = 'GET', path = '/', headers = {}, body = null }) {
+  // Raw HTTP/1.1 so that Host and Origin are exactly what the test says.
+  return new Promise((resolve, reject) => {
+    const s = net.connect(port, '127.0.0.1');
+    let data = Buffer.alloc(0);
+    const h = Object.assign({ Host: '127.0.0.1:' + port, Connection: 'close' }, headers);
+    if (body !== null) h['Content-Length'] = Buffer.byteLength(body);
+    s.on('connect', () => {
+      s.write(method + ' ' + path + ' HTTP/1.1\r\n' + Object.entries(h).map(([k, v]) => k + ': ' + v).join('\r\n') + '\r\n\r\n');
+      if (body !== null) s.write(body);
+    });
+    s.on('data', (d) => { data = Buffer.concat([data, d]); });
+    s.on('error', (e) => (data.length ? resolve(parse(data)) : reject(e)));
+    s.on('close', () => resolve(parse(data)));
+    s.setTimeout(15000, () => { s.destroy(); reject(new Error('timeout')); });
+  });
+  function parse(buf) {
+    const text = buf.toString('utf8');
+    const status = Number((text.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0);
+    const body = text.slice(text.indexOf('\r\n\r\n') + 4);
+    return { status, body, text };
+  }
+}
+
+function wsUpgrade(port, { origin, token, host } = {}) {
+  return new Promise((resolve) => {
+    const s = net.connect(port, '127.0.0.1');
+    let data = '';
+    s.on('connect', () => {
+      s.write('GET /ws' + (token ? '?token=' + token : '') + ' HTTP/1.1\r\nHost: ' + (host || '127.0.0.1:' + port) +
+        '\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n' +
+        'Sec-WebSocket-Version: 13\r\n' + (origin ? 'Origin: ' + origin + '\r\n' : '') + '\r\n');
+    });
+    s.on('data', (d) => {
+      data += d.toString('latin1');
+      if (data.includes('\r\n\r\n')) resolve({ status: Number((data.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), socket: s });
+    });
+    s.on('error', () => resolve({ status: 0, socket: s }));
+    s.on('close', () => resolve({ status: Number((data.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), socket: s }));
+    s.setTimeout(5000, () => { s.destroy(); resolve({ status: -1, socket: s }); });
+  });
+}
+
+// A masked client frame (RFC 6455) of `payload`.
+function wsFrame(payload) {
+  const len = payload.length;
+  let header;
+  if (len < 126) header = Buffer.from([0x81, 0x80 | len]);
+  else if (len < 65536) { header = Buffer.alloc(4); header[0] = 0x81; header[1] = 0x80 | 126; header.writeUInt16BE(len, 2); }
+  else { header = Buffer.alloc(10); header[0] = 0x81; header[1] = 0x80 | 127; header.writeBigUInt64BE(BigInt(len), 2); }
+  const mask = Buffer.from([1, 2, 3, 4]);
+  const body = Buffer.from(payload);
+  for (let i = 0; i < body.length; i++) body[i] ^= mask[i & 3];
+  return Buffer.concat([header, mask, body]);
+}
+
+const post = (port, cmd, headers = {}) =>
+  request(port, { method: 'POST', path: '/api/command', headers: Object.assign({ 'Content-Type': 'application/json' }, headers), body: JSON.stringify(cmd) });
+
+const ui = await startUi(phalanx, outDir);
+try {
+  const { port, token } = ui;
+  const kp = 'controller.limits.torque_max';
+  const before = JSON.parse((await post(port, { cmd: 'params', finger: 'index' })).body);
+  check(before.ok === true, 'a read (the parameter table) needs no token', failures);
+  const kpBefore = before.data.rows.find((r) => r.key === kp).value;
+  check(kpBefore === '2.5', 'the table shows ' + kp + ' = 2.5 (got "' + kpBefore + '")', failures);
+
+  // Writes without the token: 403, and nothing changes.
+  const noTok = await post(port, { cmd: 'params_commit', finger: 'index', edits: { [kp]: '9.5' }, store: true });
+  check(noTok.status === 403, 'params_commit without the token: 403 (got ' + noTok.status + ')', failures);
+  const badTok = await post(port, { cmd: 'jog', finger: 'index', target_deg: [10, 0, 40] }, { 'X-Phalanx-Token': 'f'.repeat(32) });
+  check(badTok.status === 403, 'jog with a wrong token: 403 (got ' + badTok.status + ')', failures);
+  const runNoTok = await post(port, { cmd: 'run', finger: 'thumb' });
+  check(runNoTok.status === 403, 'run without the token: 403', failures);
+  await new Promise((r) => setTimeout(r, 600));
+  const after = JSON.parse((await post(port, { cmd: 'params', finger: 'index' })).body);
+  check(after.data.rows.find((r) => r.key === kp).value === kpBefore && after.data.crc === before.data.crc,
+    'after the refused writes the committed set is unchanged (' + kp + ' = ' + kpBefore + ', CRC ' + after.data.crc + ')', failures);
+  const ov = JSON.parse((await request(port, { path: '/api/overview' })).body);
+  check(ov.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle'), 'after the refused writes every finger is still idle', failures);
+  // The token itself is never served: not in the page, not in the hand model.
+  const page = await request(port, { path: '/' });
+  const model = await request(port, { path: '/api/hand' });
+  check(page.status === 200 && !page.text.includes(token) && !model.text.includes(token), 'the token is in neither the page nor the API', failures);
+
+  // Host and Origin.
+  const rebind = await request(port, { path: '/api/overview', headers: { Host: 'evil.example:' + port } });
+  check(rebind.status === 403, 'a foreign Host (DNS rebinding) gets 403', failures);
+  const foreignPost = await post(port, { cmd: 'stop' }, { 'X-Phalanx-Token': token, Origin: 'http://evil.example' });
+  check(foreignPost.status === 403, 'a write from a foreign Origin gets 403 even with the token', failures);
+  const wsForeign = await wsUpgrade(port, { origin: 'http://evil.example', token });
+  check(wsForeign.status !== 101, 'a WebSocket from a foreign Origin is refused (status ' + wsForeign.status + ')', failures);
+  wsForeign.socket.destroy();
+  const wsOwn = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
+  check(wsOwn.status === 101, 'a WebSocket from the page\'s own Origin is accepted (101)', failures);
+
+  // Malformed messages on the WebSocket: a clear error, the connection lives on.
+  let got = '';
+  wsOwn.socket.on('data', (d) => { got += d.toString('latin1'); });
+  wsOwn.socket.write(wsFrame('{not json'));
+  wsOwn.socket.write(wsFrame(JSON.stringify({ cmd: 'jog', finger: 'index', target_deg: [10, 0, 170], id: 7 })));
+  wsOwn.socket.write(wsFrame(JSON.stringify({ cmd: 'params_commit', finger: 'index', edits: { 'no.such.key': 1 }, id: 8 })));
+  wsOwn.socket.write(wsFrame(JSON.stringify({ cmd: 'fly', id: 9 })));
+  await new Promise((r) => setTimeout(r, 1500));
+  check(got.includes('malformed message (not JSON)'), 'malformed JSON: "malformed message" answered', failures);
+  check(/jog refused, nothing sent: flex 170.00 deg is outside/.test(got), 'a jog outside the joint range is refused, nothing sent', failures);
+  check(got.includes("no parameter 'no.such.key'"), 'an unknown parameter name is refused by name', failures);
+  check(got.includes("unknown command 'fly'"), 'an unknown command is refused by name', failures);
+  const log = ui.log();
+  check(log.includes('refused a message') && log.includes('jog refused'), 'the refusals are in the server\'s log too', failures);
+
+  // 10 MB: refused before it is read; the server carries on.
+  const big = 'x'.repeat(10 * 1024 * 1024);
+  const t0 = Date.now();
+  const huge = await request(port, { method: 'POST', path: '/api/command', body: big });
+  check(huge.status === 413, 'a 10 MB request gets 413 (in ' + (Date.now() - t0) + ' ms)', failures);
+  const stillOk = await request(port, { path: '/api/overview' });
+  check(stillOk.status === 200 && ui.alive(), 'after the 10 MB request the server answers and runs', failures);
+  const wsBig = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
+  let closed = false;
+  wsBig.socket.on('close', () => { closed = true; });
+  wsBig.socket.on('error', () => { closed = true; });
+  wsBig.socket.write(wsFrame('{"cmd":"stop","pad":"' + 'y'.repeat(10 * 1024 * 1024) + '"}'));
+  await new Promise((r) => setTimeout(r, 2000));
+  check(closed, 'a 10 MB WebSocket message closes that connection', failures);
+  const ov2 = JSON.parse((await request(port, { path: '/api/overview' })).body);
+  check(ui.alive() && ov2.fingers.length === 5, 'after it the server still serves the overview of five fingers', failures);
+  wsOwn.socket.destroy();
+} finally {
+  const e = await ui.stop();
+  check(e && e.code === 0, 'phalanx ui exits 0 on SIGTERM (' + JSON.stringify(e) + ')', failures);
+}
+if (failures.length) {
+  console.log(failures.length + ' check(s) failed');
+  process.exit(1);
+}
+console.log('all security checks passed');

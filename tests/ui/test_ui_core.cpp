@@ -1,0 +1,226 @@
+// The dashboard's gate (Host, Origin, token), its messages (commands in,
+// telemetry out) and its bus session on the simulated hand in simulated
+// time: a jog arrives, a jog outside the ranges is refused with nothing
+// sent, a page that goes away leaves its finger held then idle, a refused
+// parameter value changes nothing, stop idles every finger.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "host_tools/bus/sim_hand_bus.hpp"
+#include "host_tools/canopen/joint_motion.hpp"
+#include "host_tools/ui/hand_session.hpp"
+#include "host_tools/ui/ui_messages.hpp"
+#include "host_tools/ui/ui_security.hpp"
+
+namespace {
+
+using phalanx::ui::Command;
+using phalanx::ui::RequestGate;
+
+TEST(UiGate, HostMustNameThisServer) {
+  const RequestGate g("127.0.0.1", 8787, "abc");
+  EXPECT_EQ(g.check_host("127.0.0.1:8787"), "");
+  EXPECT_EQ(g.check_host("localhost:8787"), "");
+  EXPECT_EQ(g.check_host("LOCALHOST:8787"), "");
+  EXPECT_EQ(g.check_host("[::1]:8787"), "");
+  EXPECT_NE(g.check_host("evil.example:8787"), "");  // DNS rebinding
+  EXPECT_NE(g.check_host("127.0.0.1:8788"), "");
+  EXPECT_NE(g.check_host("127.0.0.1"), "");
+  EXPECT_NE(g.check_host(""), "");
+}
+
+TEST(UiGate, ListenAddressIsAcceptedOnlyWhenGiven) {
+  EXPECT_NE(RequestGate("127.0.0.1", 80, "t").check_host("192.168.1.5:80"), "");
+  EXPECT_EQ(RequestGate("192.168.1.5", 80, "t").check_host("192.168.1.5:80"), "");
+  EXPECT_EQ(RequestGate("192.168.1.5", 80, "t").check_origin("http://192.168.1.5:80"), "");
+  EXPECT_NE(RequestGate("0.0.0.0", 80, "t").check_host("0.0.0.0:80"), "");
+}
+
+TEST(UiGate, OriginMustBeThisServersPage) {
+  const RequestGate g("127.0.0.1", 8787, "abc");
+  EXPECT_EQ(g.check_origin(""), "");  // not a browser page
+  EXPECT_EQ(g.check_origin("http://127.0.0.1:8787"), "");
+  EXPECT_EQ(g.check_origin("http://localhost:8787"), "");
+  EXPECT_NE(g.check_origin("http://evil.example"), "");
+  EXPECT_NE(g.check_origin("http://127.0.0.1:9999"), "");
+  EXPECT_NE(g.check_origin("https://127.0.0.1:8787"), "");
+  EXPECT_NE(g.check_origin("null"), "");
+}
+
+TEST(UiGate, Token) {
+  const std::string a = phalanx::ui::make_token();
+  const std::string b = phalanx::ui::make_token();
+  EXPECT_EQ(a.size(), 32U);
+  EXPECT_EQ(a.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_NE(a, b);
+  const RequestGate g("127.0.0.1", 1, a);
+  EXPECT_TRUE(g.authorised(a));
+  EXPECT_FALSE(g.authorised(b));
+  EXPECT_FALSE(g.authorised(""));
+  EXPECT_FALSE(g.authorised(a.substr(0, 31)));
+  EXPECT_FALSE(g.authorised(a + "0"));
+  EXPECT_FALSE(phalanx::ui::token_equal("", ""));  // an empty token never authorises
+}
+
+TEST(UiGate, QueryValue) {
+  EXPECT_EQ(phalanx::ui::query_value("token=abc", "token"), "abc");
+  EXPECT_EQ(phalanx::ui::query_value("a=1&token=xyz&b=2", "token"), "xyz");
+  EXPECT_EQ(phalanx::ui::query_value("mytoken=1", "token"), "");
+  EXPECT_EQ(phalanx::ui::query_value("", "token"), "");
+}
+
+// The simulated hand in simulated time, its session's loop on a thread.
+struct Rig {
+  Rig() : bus(phalanx::board::sim_hand::SimHandOptions{}, false), session(bus, bus.hand().options().hand, params()) {
+    session.prepare_and_start();
+    loop = std::thread([this] { session.run(stop); });
+  }
+  ~Rig() {
+    stop.store(true);
+    loop.join();
+  }
+  Rig(const Rig&) = delete;
+  Rig& operator=(const Rig&) = delete;
+  static phalanx::ui::UiParams params() { return {}; }
+  phalanx::ui::CommandResult run(const std::string& json, std::uint64_t owner = 1) {
+    const phalanx::ui::ParsedCommand pc = phalanx::ui::parse_command(json, session, owner);
+    if (!pc.command) return {false, pc.error, {}};
+    return session.submit(*pc.command).get();
+  }
+  nlohmann::json finger(const std::string& name) {
+    const nlohmann::json ov = nlohmann::json::parse(session.overview());
+    for (const auto& f : ov["fingers"]) {
+      if (f["name"] == name) return f;
+    }
+    return {};
+  }
+  // Waits (wall clock, the simulation runs much faster) until `pred` holds.
+  template <class P>
+  bool eventually(P pred) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < end) {
+      if (pred()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
+  phalanx::host::SimHandBus bus;
+  phalanx::ui::HandSession session;
+  std::atomic<bool> stop{false};
+  std::thread loop;
+};
+
+TEST(UiMessages, RefusedWithAReason) {
+  Rig rig;
+  auto err = [&](const std::string& j) { return phalanx::ui::parse_command(j, rig.session, 1).error; };
+  EXPECT_NE(err("{oops").find("malformed message (not JSON)"), std::string::npos);
+  EXPECT_NE(err("[1,2]").find("no \"cmd\""), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"fly"})").find("unknown command 'fly'"), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"run"})").find("no \"finger\""), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"run","finger":"toe"})").find("no finger 'toe'"), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"jog","finger":"index","target_deg":[1,2]})").find("[dist, abd, flex]"), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"jog","finger":"index","target_deg":[1,"x",3]})").find("target_deg[1]"), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"params_commit","finger":"index","edits":[1]})").find("\"edits\""), std::string::npos);
+  EXPECT_NE(err(R"({"cmd":"params_commit","finger":"index","edits":{},"store":"yes"})").find("\"store\""),
+            std::string::npos);
+  const auto ok = phalanx::ui::parse_command(R"({"cmd":"params","finger":"ring"})", rig.session, 1);
+  ASSERT_TRUE(ok.command);
+  EXPECT_FALSE(ok.write);  // a read: no token needed
+  EXPECT_EQ(ok.command->finger, 3U);
+  EXPECT_TRUE(phalanx::ui::parse_command(R"({"cmd":"stop"})", rig.session, 1).write);
+  EXPECT_TRUE(
+      phalanx::ui::parse_command(R"({"cmd":"params_commit","finger":"ring","edits":{}})", rig.session, 1).write);
+}
+
+TEST(UiMessages, TelemetryBatch) {
+  phalanx::ui::Sample s;
+  s.finger = 2;
+  s.t_s = 1.5;
+  s.rx_wall_ms = 1000.25;
+  s.q = {phalanx::host::rad(10.0), 0.0, phalanx::host::rad(-5.0)};
+  s.ref = {std::nan(""), std::nan(""), std::nan("")};
+  s.mode = 1;
+  const nlohmann::json j = nlohmann::json::parse(phalanx::ui::telemetry_message({s}));
+  ASSERT_EQ(j["t"], "tel");
+  ASSERT_EQ(j["s"].size(), 1U);
+  const auto& row = j["s"][0];
+  ASSERT_EQ(row.size(), 17U);
+  EXPECT_EQ(row[0], 2);
+  EXPECT_DOUBLE_EQ(row[1].get<double>(), 1.5);
+  EXPECT_NEAR(row[3].get<double>(), 10.0, 1e-3);
+  EXPECT_NEAR(row[5].get<double>(), -5.0, 1e-3);
+  EXPECT_TRUE(row[6].is_null());  // no reference: not driven
+  EXPECT_EQ(row[16], 1);
+}
+
+TEST(UiSession, JogArrivesAndOutOfRangeIsRefusedWithNothingSent) {
+  Rig rig;
+  const auto refused = rig.run(R"({"cmd":"jog","finger":"index","target_deg":[10,0,170]})");
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.error.find("flex 170.00 deg is outside"), std::string::npos) << refused.error;
+  EXPECT_EQ(rig.finger("index")["drive"], "idle");
+  const auto r = rig.run(R"({"cmd":"jog","finger":"index","target_deg":[20,5,50]})");
+  ASSERT_TRUE(r.ok) << r.error;
+  // Arrival, from the telemetry stream.
+  bool arrived = false;
+  ASSERT_TRUE(rig.eventually([&] {
+    for (const auto& s : rig.session.take_samples()) {
+      if (s.finger == 1 && std::abs(phalanx::host::deg(s.q[2]) - 50.0) < 0.5 &&
+          std::abs(phalanx::host::deg(s.q[1]) - 5.0) < 0.5 && std::abs(phalanx::host::deg(s.ref[2]) - 50.0) < 1e-6) {
+        arrived = true;
+      }
+    }
+    return arrived;
+  }));
+  EXPECT_TRUE(rig.eventually([&] { return rig.finger("index")["mode"] == "run"; }));  // the overview's next refresh
+}
+
+TEST(UiSession, PageGoneHoldsThenIdles) {
+  Rig rig;
+  ASSERT_TRUE(rig.run(R"({"cmd":"jog","finger":"ring","target_deg":[20,0,30]})", 42).ok);
+  ASSERT_TRUE(rig.eventually([&] { return rig.finger("ring")["drive"] == "run"; }));  // the jog ended
+  rig.session.owner_gone(41);                                                         // another page: nothing happens
+  rig.session.owner_gone(42);
+  ASSERT_TRUE(rig.eventually([&] { return rig.finger("ring")["drive"] == "hold"; }));
+  EXPECT_EQ(rig.finger("ring")["mode"], "run");  // held: still running, frozen reference
+  ASSERT_TRUE(
+      rig.eventually([&] { return rig.finger("ring")["drive"] == "idle" && rig.finger("ring")["mode"] == "idle"; }));
+}
+
+TEST(UiSession, RefusedParameterChangesNothingAndStopIdlesAll) {
+  Rig rig;
+  const auto before = rig.run(R"({"cmd":"params","finger":"thumb"})");
+  ASSERT_TRUE(before.ok);
+  const auto bad =
+      rig.run(R"({"cmd":"params_commit","finger":"thumb","edits":{"controller.limits.torque_max":"500"}})");
+  EXPECT_FALSE(bad.ok);
+  EXPECT_NE(bad.error.find("controller.limits.torque_max: 500 N m is above its maximum"), std::string::npos)
+      << bad.error;
+  const auto nan = rig.run(R"({"cmd":"params_diff","finger":"thumb","edits":{"controller.limits.torque_max":"x"}})");
+  EXPECT_NE(nan.error.find("is not a number"), std::string::npos);
+  const auto after = rig.run(R"({"cmd":"params","finger":"thumb"})");
+  EXPECT_EQ(after.data["crc"], before.data["crc"]);
+  const auto diff = rig.run(R"({"cmd":"params_diff","finger":"thumb","edits":{"controller.limits.torque_max":"2"}})");
+  ASSERT_TRUE(diff.ok) << diff.error;
+  ASSERT_EQ(diff.data["changes"].size(), 1U);
+  EXPECT_EQ(diff.data["changes"][0]["from"], "2.5");
+  EXPECT_EQ(diff.data["changes"][0]["to"], "2");
+  const auto ok = rig.run(R"({"cmd":"params_commit","finger":"thumb","edits":{"controller.limits.torque_max":"2"}})");
+  ASSERT_TRUE(ok.ok) << ok.error;
+  EXPECT_NE(ok.data["crc"], before.data["crc"]);
+
+  ASSERT_TRUE(rig.run(R"({"cmd":"jog","finger":"middle","target_deg":[30,0,30]})").ok);
+  ASSERT_TRUE(rig.run(R"({"cmd":"run","finger":"little"})").ok);
+  const auto stop = rig.run(R"({"cmd":"stop"})");
+  ASSERT_TRUE(stop.ok) << stop.error;
+  for (const char* f : {"thumb", "index", "middle", "ring", "little"}) {
+    ASSERT_TRUE(rig.eventually([&] { return rig.finger(f)["mode"] == "idle"; })) << f;
+    EXPECT_EQ(rig.finger(f)["drive"], "idle") << f;
+  }
+}
+
+}  // namespace
