@@ -17,11 +17,15 @@ packages=(
   qemu-system-x86 busybox-static dash iproute2 cpio python3 tshark python3-can
   # The hand description (URDF, issue 11) and the DDS bridge (CycloneDDS C API + idlc, issue 12).
   liburdfdom-dev cyclonedds-dev cyclonedds-tools
-  # The web dashboard (issue 13): civetweb (HTTP + WebSocket); node/npm for the
-  # page's uPlot and the browser test's puppeteer-core (npm ci from lockfiles);
-  # headless chromium for the browser test.
-  libcivetweb-dev nodejs npm chromium
+  # The web dashboard (issue 13): civetweb (HTTP + WebSocket); headless
+  # chromium for the browser test (node and npm below).
+  libcivetweb-dev chromium
 )
+# node and npm (the page's uPlot, the browser test's puppeteer-core, both by
+# `npm ci` from lockfiles): Debian's nodejs + npm unless a node with its own
+# npm is already there (NodeSource's nodejs provides and conflicts with npm).
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do
