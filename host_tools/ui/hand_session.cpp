@@ -138,6 +138,7 @@ double HandSession::now_s() const { return static_cast<double>((raw_bus_.now() -
 void HandSession::record(const drivers::CanFrame& f, bool sent) {
   const drivers::BusTiming timing{hand_.bus.nominal_bitrate, hand_.bus.data_bitrate, hand_.bus.fd};
   load_bits_ += drivers::frame_time_ns(drivers::frame_bits_worst(f), timing);
+  ++(sent ? frames_tx_ : frames_rx_);
   const double w = wall_s();
   const std::lock_guard lock(history_mutex_);
   history_.push_back({w, f, sent});
@@ -358,7 +359,7 @@ void HandSession::publish_overview() {
   j["fingers"] = fingers;
   const bridge::BusCounters& c = link_.counters();
   j["bus"] = {{"name", raw_bus_.name()},      {"load", bus_load_},
-              {"frames_rx", c.frames_rx},     {"frames_tx", c.frames_tx},
+              {"frames_rx", frames_rx_},      {"frames_tx", frames_tx_},
               {"send_errors", c.send_errors}, {"last_error", c.last_error}};
   const std::lock_guard lock(overview_mutex_);
   overview_ = j.dump();

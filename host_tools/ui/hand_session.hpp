@@ -167,6 +167,8 @@ class HandSession {
   std::size_t poll_finger_ = 0;
   double load_window_start_ = 0.0;
   std::uint64_t load_bits_ = 0;
+  std::uint64_t frames_rx_ = 0;  // every frame, SDO transfers included
+  std::uint64_t frames_tx_ = 0;
   double bus_load_ = 0.0;
   bool in_service_ = false;
 

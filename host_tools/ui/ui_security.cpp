@@ -45,7 +45,7 @@ bool token_equal(std::string_view a, std::string_view b) {
   return diff == 0U && !b.empty();
 }
 
-RequestGate::RequestGate(std::string listen, std::uint16_t port, std::string token)
+RequestGate::RequestGate(const std::string& listen, std::uint16_t port, std::string token)
     : port_(port), token_(std::move(token)) {
   hosts_ = {"127.0.0.1", "localhost", "[::1]"};
   // An explicit address (--listen) is reachable under that address too; the

@@ -28,7 +28,7 @@ class RequestGate {
  public:
   /// `listen`: the address the server binds ("127.0.0.1", "0.0.0.0", "192.168.1.5");
   /// `port`: the bound port; `token`: the run's token.
-  RequestGate(std::string listen, std::uint16_t port, std::string token);
+  RequestGate(const std::string& listen, std::uint16_t port, std::string token);
 
   /// "" when the Host header names this server, else why not.
   [[nodiscard]] std::string check_host(std::string_view host) const;

@@ -113,12 +113,16 @@ std::string UiServer::gate_error(const mg_connection* conn) const {
 
 int UiServer::reply(mg_connection* conn, int status, const std::string& type, const std::string& body) {
   const char* text = status == kHttpOk ? "OK" : (status == kHttpForbidden ? "Forbidden" : "Error");
+  std::string ws;  // the page's WebSocket under every name this server answers to
+  for (const std::string& h : gate_->hosts()) {
+    if (h.front() != '[') ws += " ws://" + h + ":" + std::to_string(port());  // chromium takes no IPv6 literal here
+  }
   mg_printf(conn,
             "HTTP/1.1 %d %s\r\nContent-Type: %s\r\nContent-Length: %zu\r\nCache-Control: no-store\r\n"
             "X-Frame-Options: DENY\r\nX-Content-Type-Options: nosniff\r\nReferrer-Policy: no-referrer\r\n"
-            "Content-Security-Policy: default-src 'self'; connect-src 'self' ws://127.0.0.1:%u ws://localhost:%u; "
+            "Content-Security-Policy: default-src 'self'; connect-src 'self'%s; "
             "style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:\r\n\r\n",
-            status, text, type.c_str(), body.size(), static_cast<unsigned>(port()), static_cast<unsigned>(port()));
+            status, text, type.c_str(), body.size(), ws.c_str());
   mg_write(conn, body.data(), body.size());
   return status;
 }

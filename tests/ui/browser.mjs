@@ -131,6 +131,15 @@ try {
   check(perf.latency_p99_ms < 250, 'TPDO receive -> draw latency p99 ' + perf.latency_p99_ms.toFixed(1) + ' ms (median ' +
     perf.latency_median_ms.toFixed(1) + ' ms), bound 250 ms: no growing backlog', failures);
 
+  // ---- export of the shown window: CSV and candump ----
+  await page.evaluate(async () => { window.__ui.exportCsv(); await window.__ui.exportCandump(); });
+  const exp = await page.evaluate(() => ({ csv: window.__ui.lastCsv.split('\n'), log: window.__ui.lastCandump.split('\n') }));
+  const csvIndex = exp.csv.filter((l) => l.startsWith('index,')).length;
+  check(exp.csv[0].startsWith('finger,t_s,rx_wall_ms,q0') && csvIndex > 500, 'CSV export of the shown window: ' + csvIndex + ' index rows (> 5 s at 100 Hz)', failures);
+  const tpdo1Index = exp.log.filter((l) => / sim 182#/.test(l)).length;
+  check(/^\(\d+\.\d{6}\) sim [0-9A-F]{3}#/.test(exp.log[0]) && Math.abs(tpdo1Index - csvIndex) <= 2,
+    'candump export of the same window: ' + exp.log.length + ' lines, ' + tpdo1Index + ' TPDO1 of the index (CSV: ' + csvIndex + ')', failures);
+
   // ---- parameters: edit, diff, commit + verify + store ----
   // A driven finger refuses a parameter write: the index goes idle first (its Idle button).
   await page.evaluate(() => window.__ui.showView('commands'));

@@ -462,6 +462,6 @@ $('param-preview').onclick = previewParams;
 $('param-commit').onclick = commitParams;
 $('param-discard').onclick = () => { ui.staged = {}; renderParams(); showStaged(); };
 setInterval(() => { if (!$('view-plots').classList.contains('hidden')) { const p = perfSummary(); $('perf').textContent = 'frames ' + p.frames + ', dropped ' + p.dropped + ', latency median ' + p.median_ms.toFixed(1) + ' ms, p99 ' + p.p99_ms.toFixed(1) + ' ms'; } }, 1000);
-ui.perfSummary = perfSummary; ui.send = send; ui.jog = jog; ui.showView = showView;
+ui.perfSummary = perfSummary; ui.exportCsv = exportCsv; ui.exportCandump = exportCandump; ui.send = send; ui.jog = jog; ui.showView = showView;
 connect();
 requestAnimationFrame(frame);
