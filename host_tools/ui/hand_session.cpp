@@ -179,6 +179,7 @@ void HandSession::prepare_and_start() {
     drive_[i].stored_crc = pl.state().stored_crc;
   }
   link_.start();
+  publish_hand_model();
   publish_overview();
 }
 
@@ -248,6 +249,12 @@ std::string HandSession::overview() const {
 }
 
 nlohmann::json HandSession::hand_model() const {
+  const std::lock_guard lock(overview_mutex_);
+  return hand_model_;
+}
+
+// Built on the bus thread (the ranges change with a committed set), read by the server's.
+void HandSession::publish_hand_model() {
   nlohmann::json j;
   j["name"] = hand_.name;
   j["bus"] = raw_bus_.name();
@@ -262,7 +269,8 @@ nlohmann::json HandSession::hand_model() const {
     r["velocity_max_deg_s"] = host::deg(f.ranges.velocity_max);
     j["fingers"].push_back(r);
   }
-  return j;
+  const std::lock_guard lock(overview_mutex_);
+  hand_model_ = std::move(j);
 }
 
 std::string HandSession::candump(double from_wall_ms, double to_wall_ms) const {
@@ -697,6 +705,7 @@ CommandResult HandSession::params_candidate(const Command& c, bool commit) {
   d.committed = load.file.params;
   link_.fingers()[c.finger].param_crc = r.committed_crc;
   link_.fingers()[c.finger].ranges = host::ranges_of(d.committed.controller.limits);
+  publish_hand_model();  // new pages get the new ranges
   d.stored_crc = r.stored_crc;
   return CommandResult{true,
                        "",

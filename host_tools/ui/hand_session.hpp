@@ -150,6 +150,7 @@ class HandSession {
   void service();  // keepalives, jogs, hold -> idle
   void send_ref(std::size_t i, double t);
   void publish_overview();
+  void publish_hand_model();
   void slow_poll();
   void log(const std::string& level, const std::string& text);
   [[nodiscard]] double now_s() const;
@@ -182,6 +183,7 @@ class HandSession {
 
   mutable std::mutex overview_mutex_;
   std::string overview_ = "{}";
+  nlohmann::json hand_model_;  // also under overview_mutex_
 
   struct Logged {
     double wall_s;

@@ -30,7 +30,7 @@ namespace phalanx::ui {
 struct ServerOptions {
   std::string listen = "127.0.0.1";
   std::uint16_t port = 0;  // 0: any free port
-  unsigned threads = 6;
+  unsigned threads = 16;   // civetweb workers: each open page's WebSocket holds one
 };
 
 class UiServer {

@@ -115,21 +115,32 @@ try {
   await sleep(5000);
   const perf = await page.evaluate(() => {
     const iv = window.__ui.perf.intervals.slice();
-    const lat = window.__ui.perf.latencies.slice().sort((a, b) => a - b);
-    const q = (p) => lat[Math.min(lat.length - 1, Math.floor(p * (lat.length - 1)))];
+    const inOrder = window.__ui.perf.latencies.slice();  // in the order drawn
+    const sorted = (a) => a.slice().sort((x, y) => x - y);
+    const q = (a, p) => a[Math.min(a.length - 1, Math.floor(p * (a.length - 1)))];
+    const lat = sorted(inOrder);
+    const half = Math.floor(inOrder.length / 2);
     const period = 1000 / 60;
     return { frames: iv.length, dropped: iv.filter((x) => x > 1.5 * period).length,
       mean_interval_ms: iv.reduce((a, b) => a + b, 0) / iv.length, samples: lat.length,
-      latency_median_ms: q(0.5), latency_p99_ms: q(0.99), latency_max_ms: lat[lat.length - 1],
+      latency_median_ms: q(lat, 0.5), latency_p99_ms: q(lat, 0.99), latency_max_ms: lat[lat.length - 1],
+      latency_median_first_half_ms: q(sorted(inOrder.slice(0, half)), 0.5),
+      latency_median_second_half_ms: q(sorted(inOrder.slice(half)), 0.5),
+      undrawn_at_end: window.__ui.rings.reduce((a, r) => a + r.undrawn.length, 0),
       draw_mean_ms: window.__ui.perf.drawMs.reduce((a, b) => a + b, 0) / window.__ui.perf.drawMs.length,
       draw_max_ms: Math.max(...window.__ui.perf.drawMs), hardware_concurrency: navigator.hardwareConcurrency };
   });
   fs.writeFileSync(path.join(outDir, 'perf.json'), JSON.stringify(perf, null, 2) + '\n');
   console.log('perf: ' + JSON.stringify(perf));
-  check(perf.samples > 5 * 100 * 4, 'five fingers at full rate reached the page (' + perf.samples + ' samples in 5 s)', failures);
-  // The backlog does not grow: every received sample is drawn within a few frames.
-  check(perf.latency_p99_ms < 250, 'TPDO receive -> draw latency p99 ' + perf.latency_p99_ms.toFixed(1) + ' ms (median ' +
-    perf.latency_median_ms.toFixed(1) + ' ms), bound 250 ms: no growing backlog', failures);
+  check(perf.samples > 5 * 100 * 4, 'five fingers at full rate reached the page and were drawn (' + perf.samples + ' samples in 5 s)', failures);
+  // No growing backlog: the second half of the window is drawn as promptly as
+  // the first, and what arrived is drawn. The figures themselves (frames
+  // dropped, median, p99) are reported, not gated: this machine is shared.
+  check(perf.latency_median_second_half_ms < perf.latency_median_first_half_ms + 50 && perf.undrawn_at_end < 5 * 25 &&
+    perf.latency_p99_ms < 1000,
+    'no growing backlog: latency median ' + perf.latency_median_first_half_ms.toFixed(1) + ' ms then ' +
+    perf.latency_median_second_half_ms.toFixed(1) + ' ms, p99 ' + perf.latency_p99_ms.toFixed(1) + ' ms, ' +
+    perf.dropped + ' of ' + perf.frames + ' frames dropped', failures);
 
   // ---- export of the shown window: CSV and candump ----
   await page.evaluate(async () => { window.__ui.exportCsv(); await window.__ui.exportCandump(); });

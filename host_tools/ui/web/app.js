@@ -111,7 +111,7 @@ function buildPlots() {
     div.id = 'plot-' + f.name;
     div.innerHTML = '<h3>' + f.name + ' (node ' + f.node + ')</h3>';
     box.appendChild(div);
-    const pos = makePlot(div, 'position: measured (solid) vs reference (dashed), deg',
+    const pos = makePlot(div, 'position: measured, reference dashed',
       JOINTS.map((j) => j).concat(JOINTS.map((j) => 'ref ' + j)), JOINT_COLORS.concat(JOINT_COLORS),
       [undefined, undefined, undefined, [5, 4], [5, 4], [5, 4]], 'deg');
     const spec = detailSpec();
