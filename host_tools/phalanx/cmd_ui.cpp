@@ -79,11 +79,8 @@ int run_ui(UiArgs a) {
   a.can.realtime = true;  // the simulated hand at the wall clock's pace: a person watches it
   CanSession s(a.can);
   ui::HandSession session(s.bus(), s.hand(), p);
-  try {
-    session.prepare_and_start();
-  } catch (const std::exception& e) {
-    throw BadInput(std::string("ui: ") + e.what() + "; nothing was sent");
-  }
+  // Listen first: an address that cannot be bound refuses the command before
+  // anything is sent to the fingers.
   ui::ServerOptions so;
   so.listen = a.listen;
   so.port = static_cast<std::uint16_t>(a.port);
@@ -91,8 +88,12 @@ int run_ui(UiArgs a) {
   try {
     server = std::make_unique<ui::UiServer>(session, p, so, ui::make_token());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "phalanx ui: %s\n", e.what());
-    return kExitFailure;
+    throw BadInput(std::string("ui: ") + e.what() + "; nothing was sent");
+  }
+  try {
+    session.prepare_and_start();
+  } catch (const std::exception& e) {
+    throw BadInput(std::string("ui: ") + e.what() + "; nothing was sent");
   }
   session.set_log([&server](const std::string& level, const std::string& text) { server->broadcast_log(level, text); });
   std::printf("phalanx ui: %zu fingers on %s\n", session.finger_count(), s.bus().name().c_str());

@@ -129,6 +129,7 @@ HandSession::HandSession(host::HostBus& bus, const board::sim_hand::HandDescript
       p_(p),
       drive_(hand.fingers.size()) {
   t0_ = raw_bus_.now();
+  publish_hand_model();  // names and nodes; the ranges once prepare_and_start() has read them
 }
 
 HandSession::~HandSession() = default;
