@@ -8,8 +8,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
+#include "firmware/canopen/pdo_layout.hpp"
 #include "host_tools/bus/sim_hand_bus.hpp"
 #include "host_tools/canopen/joint_motion.hpp"
 #include "host_tools/ui/hand_session.hpp"
@@ -75,8 +77,11 @@ TEST(UiGate, QueryValue) {
 
 // The simulated hand in simulated time, its session's loop on a thread.
 struct Rig {
-  Rig() : bus(phalanx::board::sim_hand::SimHandOptions{}, false), session(bus, bus.hand().options().hand, params()) {
+  // `before_loop` runs on the bus before the session's loop owns it.
+  explicit Rig(const std::function<void(phalanx::host::HostBus&)>& before_loop = {})
+      : bus(phalanx::board::sim_hand::SimHandOptions{}, false), session(bus, bus.hand().options().hand, params()) {
     session.prepare_and_start();
+    if (before_loop) before_loop(bus);
     loop = std::thread([this] { session.run(stop); });
   }
   ~Rig() {
@@ -221,6 +226,31 @@ TEST(UiSession, RefusedParameterChangesNothingAndStopIdlesAll) {
     ASSERT_TRUE(rig.eventually([&] { return rig.finger(f)["mode"] == "idle"; })) << f;
     EXPECT_EQ(rig.finger(f)["drive"], "idle") << f;
   }
+}
+
+// A finger in fault (run commanded behind the dashboard's back, then no
+// reference: the finger's own command timeout) shows its reason; run is
+// refused with the finger's reason; clear fault brings it to idle.
+TEST(UiSession, FaultShowsItsReasonAndClearFaultIdles) {
+  namespace pdo = phalanx::canopen::pdo;
+  Rig rig([](phalanx::host::HostBus& bus) {
+    phalanx::drivers::CanFrame f;
+    f.id = phalanx::canopen::kCobRpdo2Base + 2;  // the index finger
+    f.len = 1;
+    f.data[0] = pdo::kCommandRun;
+    bus.send(f);
+    bus.wait(phalanx::host::Micros(200'000));  // far beyond safety.heartbeat_timeout (20 ms)
+  });
+  ASSERT_TRUE(rig.eventually([&] { return rig.finger("index")["mode"] == "fault"; }));
+  EXPECT_EQ(rig.finger("index")["fault"], "heartbeat_timeout");
+  const auto run = rig.run(R"({"cmd":"run","finger":"index"})");
+  EXPECT_FALSE(run.ok);
+  EXPECT_NE(run.error.find("refused by the finger: fault_latched"), std::string::npos) << run.error;
+  const auto clear = rig.run(R"({"cmd":"clear_fault","finger":"index"})");
+  ASSERT_TRUE(clear.ok) << clear.error;
+  ASSERT_TRUE(rig.eventually([&] { return rig.finger("index")["mode"] == "idle"; }));
+  EXPECT_EQ(rig.finger("index")["fault"], "none");
+  EXPECT_TRUE(rig.run(R"({"cmd":"jog","finger":"index","target_deg":[10,0,20]})").ok);  // it moves again
 }
 
 }  // namespace
