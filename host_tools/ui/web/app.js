@@ -227,6 +227,7 @@ function connect() {
       if (first) setup();
       $('access').textContent = ui.writer ? 'control (token)' : 'read-only (no token)';
       $('access').className = 'badge ' + (ui.writer ? 'ok' : 'ro');
+      document.body.classList.toggle('readonly', !ui.writer);  // the server refuses their writes anyway
     } else if (m.t === 'res') {
       onResult(m);
     } else if (m.t === 'log') {
