@@ -7,16 +7,23 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <thread>
 
 #include "control/kinematics/finger_kinematics.hpp"
 #include "drivers/can/frame_timing.hpp"
 #include "firmware/app/commands.hpp"
 #include "firmware/canopen/object_table.hpp"
 #include "firmware/canopen/parameter_objects.hpp"
+#include "firmware/identify/identification.hpp"
+#include "host_tools/bus/sim_hand_bus.hpp"
 #include "host_tools/canlog/candump_log.hpp"
+#include "host_tools/canopen/nmt_master.hpp"
 #include "host_tools/canopen/param_transfer.hpp"
 #include "host_tools/canopen/param_write.hpp"
 #include "host_tools/canopen/sdo_client.hpp"
+#include "host_tools/identify/friction_fit.hpp"
+#include "host_tools/identify/id_log.hpp"
+#include "host_tools/identify/id_session.hpp"
 #include "host_tools/params/param_diff.hpp"
 #include "host_tools/params/param_q16_check.hpp"
 #include "host_tools/params/param_set_file.hpp"
@@ -24,6 +31,7 @@
 namespace phalanx::ui {
 
 namespace pdo = canopen::pdo;
+namespace idf = host::identify;
 using Objects = canopen::ParameterObjects<firmware::FirmwareParams>;
 
 namespace {
@@ -35,6 +43,11 @@ constexpr double kPeakOfBlend = 0.75;  // JointMotion: peak velocity |D| / (0.75
 constexpr double kMsPerS = 1e3;
 constexpr double kUsPerS = 1e6;
 constexpr double kNsPerS = 1e9;
+constexpr int kCurvePoints = 120;         // grid of each fitted model's torque-velocity curve (per direction)
+constexpr std::size_t kMaxPoints = 4000;  // measured points served at most (every k-th beyond)
+
+/// Thrown from the servicing bus when the page's stop aborts an identification.
+struct IdentifyAborted {};
 
 double wall_s() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
@@ -230,6 +243,16 @@ std::vector<Sample> HandSession::take_samples() {
 }
 
 std::future<CommandResult> HandSession::submit(Command c) {
+  if (identifying_.load()) {
+    if (c.kind == Command::Kind::stop) {
+      identify_abort_.store(true);  // the servicing bus aborts the sequence; then stop_all() runs
+    } else {
+      std::promise<CommandResult> refused;
+      refused.set_value(
+          CommandResult{false, "identification is running: wait for it to finish or press STOP (nothing done)", {}});
+      return refused.get_future();
+    }
+  }
   auto p = std::make_unique<Pending>();
   p->command = std::move(c);
   std::future<CommandResult> f = p->result.get_future();
@@ -242,6 +265,16 @@ void HandSession::owner_gone(std::uint64_t owner) {
   if (owner == 0) return;
   const std::lock_guard lock(queue_mutex_);
   gone_.push_back(owner);
+}
+
+nlohmann::json HandSession::identify_result() const {
+  const std::lock_guard lock(overview_mutex_);
+  return identify_result_;
+}
+
+void HandSession::set_identify_state(nlohmann::json state) {
+  const std::lock_guard lock(overview_mutex_);
+  identify_state_ = std::move(state);
 }
 
 std::string HandSession::overview() const {
@@ -295,8 +328,13 @@ void HandSession::send_ref(std::size_t i, double t) {
 
 void HandSession::service() {
   if (in_service_) return;
+  if (identifying_.load() && identify_abort_.load()) throw IdentifyAborted{};
   in_service_ = true;
   const double t = now_s();
+  if (identifying_.load() && t >= next_overview_) {
+    publish_overview();  // the run() loop waits for the identification meanwhile
+    next_overview_ = t + static_cast<double>(p_.overview_period);
+  }
   for (std::size_t i = 0; i < drive_.size(); ++i) {
     FingerDrive& d = drive_[i];
     if (d.drive == Drive::idle) continue;
@@ -359,35 +397,70 @@ void HandSession::publish_overview() {
     r["last_emcy"] = f.emcy_frames > 0 ? hex32(f.last_emcy_code).substr(6) : "-";
     r["drive"] = to_string(d.drive);
     r["owned"] = d.owner != 0;
-    // No PDO and no object of the finger carries a temperature yet (the
-    // identification log has one per run only): the seam is this field.
-    r["temperature"] = nullptr;
+    // By SDO, one value per slow_poll_period (null until all were read once).
+    if (f.have_temperature) {
+      r["temperature"] = {f.temperature_c[0], f.temperature_c[1], f.temperature_c[2]};
+    } else {
+      r["temperature"] = nullptr;
+    }
+    if (f.have_can) {
+      r["can"] = {{"tec", f.can.tec},
+                  {"rec", f.can.rec},
+                  {"bus_off", f.can.bus_off_events},
+                  {"rx_overruns", f.can.rx_overruns},
+                  {"tx_errors", f.can.tx_errors}};
+    } else {
+      r["can"] = nullptr;
+    }
+    r["slow_reads"] = f.slow_reads;
     r["poll_error"] = f.poll_error;
     fingers.push_back(r);
   }
   j["fingers"] = fingers;
+  {
+    const std::lock_guard lock(overview_mutex_);
+    j["identify"] = identify_state_;
+  }
   const bridge::BusCounters& c = link_.counters();
-  j["bus"] = {{"name", raw_bus_.name()},      {"load", bus_load_},
-              {"frames_rx", frames_rx_},      {"frames_tx", frames_tx_},
-              {"send_errors", c.send_errors}, {"last_error", c.last_error}};
+  j["bus"] = {{"name", raw_bus_.name()},   {"load", bus_load_},       {"error", bus_error_},
+              {"frames_rx", frames_rx_},   {"frames_tx", frames_tx_}, {"send_errors", c.send_errors},
+              {"last_error", c.last_error}};
   const std::lock_guard lock(overview_mutex_);
   overview_ = j.dump();
 }
 
+// One SDO read per call: HandLink::poll_slow's next value (it goes through
+// a finger's nine, then the next finger), and after the nine the finger's
+// stored CRC (the dashboard's own tenth).
 void HandSession::slow_poll() {
   if (drive_.empty()) return;
   const std::size_t i = poll_finger_;
-  poll_finger_ = (poll_finger_ + 1) % drive_.size();
   bridge::FingerLink& f = link_.fingers()[i];
-  host::SdoClient sdo(*bus_, f.node);
-  try {
-    f.param_crc = sdo.read_u32(canopen::kParamSetIndex, canopen::param_set_sub::kCommittedCrc);
-    drive_[i].stored_crc = sdo.read_u32(canopen::kParamSetIndex, canopen::param_set_sub::kStoredCrc);
-    if (!f.poll_error.empty()) log("info", f.name + ": answers again");
-    f.poll_error.clear();
-  } catch (const std::exception& e) {
-    if (f.poll_error.empty()) log("error", f.name + ": " + e.what());
-    f.poll_error = e.what();
+  const std::string before = f.poll_error;
+  if (poll_slot_ < bridge::kSlowValues) {
+    // The frames read meanwhile went through the servicing bus's on_frame already.
+    link_.poll_slow([](const drivers::CanFrame&) {});
+    ++poll_slot_;
+  } else {
+    host::SdoClient sdo(*bus_, f.node);
+    try {
+      drive_[i].stored_crc = sdo.read_u32(canopen::kParamSetIndex, canopen::param_set_sub::kStoredCrc);
+      ++f.slow_reads;
+      f.poll_error.clear();
+    } catch (const host::BusError&) {
+      throw;
+    } catch (const std::exception& e) {
+      f.poll_error = e.what();
+    }
+    poll_slot_ = 0;
+    poll_finger_ = (poll_finger_ + 1) % drive_.size();
+  }
+  if (f.poll_error != before) {
+    if (f.poll_error.empty()) {
+      log("info", f.name + ": answers again");
+    } else {
+      log("error", f.name + ": " + f.poll_error);
+    }
   }
 }
 
@@ -426,6 +499,10 @@ void HandSession::run(const std::atomic<bool>& stop) {
       if (!r.ok) log("error", r.error);
       w->result.set_value(std::move(r));
     }
+    if (identify_job_) {
+      run_identify();  // blocks this loop; the servicing bus keeps the rest of the hand going
+      continue;
+    }
     const double t = now_s();
     try {
       if (t >= next_poll_) {
@@ -437,11 +514,30 @@ void HandSession::run(const std::atomic<bool>& stop) {
         next_overview_ = t + static_cast<double>(p_.overview_period);
       }
       (void)bus_->receive(host::Micros(static_cast<std::int64_t>(static_cast<double>(p_.loop_period) * kUsPerS)));
+      if (!bus_error_.empty()) {
+        log("info", "the bus is back: " + raw_bus_.name());
+        bus_error_.clear();
+        publish_overview();
+      }
     } catch (const host::BusError& e) {
-      log("error", std::string("the bus failed: ") + e.what());
-      for (FingerDrive& d : drive_) d.drive = Drive::idle;
+      // Said once (and on the page's banner until it is back), not every pass.
+      if (bus_error_ != e.what()) {
+        log("error", "the bus went away: " + std::string(e.what()) +
+                         "; no finger is driven now (a running finger's own command timeout stops it)");
+      }
+      bus_error_ = e.what();
+      for (FingerDrive& d : drive_) {
+        d.drive = Drive::idle;
+        d.motion.reset();
+        d.owner = 0;
+      }
       publish_overview();
-      raw_bus_.wait(host::Micros(static_cast<std::int64_t>(static_cast<double>(p_.overview_period) * kUsPerS)));
+      try {
+        raw_bus_.wait(host::Micros(static_cast<std::int64_t>(static_cast<double>(p_.overview_period) * kUsPerS)));
+      } catch (const std::exception&) {
+        // A bus that cannot even wait: the wall clock's pause, then try again.
+        std::this_thread::sleep_for(std::chrono::duration<double>(static_cast<double>(p_.overview_period)));
+      }
     }
   }
   // The end: every finger that was driven goes idle.
@@ -737,8 +833,208 @@ CommandResult HandSession::execute(const Command& c) {
       return params_candidate(c, false);
     case Command::Kind::params_commit:
       return params_candidate(c, true);
+    case Command::Kind::identify:
+      return start_identify(c);
   }
   return CommandResult{false, "unknown command", {}};
+}
+
+// ---- identification --------------------------------------------------------
+
+CommandResult HandSession::start_identify(const Command& c) {
+  const std::string& name = link_.fingers()[c.finger].name;
+  if (c.motor > 2) return CommandResult{false, name + ": identify: motor must be 1, 2 or 3; nothing started", {}};
+  if (identify_job_) return CommandResult{false, name + ": an identification is already starting; nothing started", {}};
+  const FingerDrive& d = drive_[c.finger];
+  if (d.drive != Drive::idle) {
+    return CommandResult{
+        false,
+        name + ": is driven (" + std::string(to_string(d.drive)) + "): idle it before identification; nothing started",
+        {}};
+  }
+  identify_job_ = IdentifyJob{c.finger, c.motor};
+  identify_abort_.store(false);
+  identifying_.store(true);  // from here on submit() refuses all but stop
+  set_identify_state({{"state", "running"},
+                      {"finger", name},
+                      {"motor", c.motor + 1},
+                      {"phase", "starting"},
+                      {"run", 0},
+                      {"samples", 0},
+                      {"elapsed_s", 0.0},
+                      {"phases", nlohmann::json::array()}});
+  log("info", name + ": identification of motor " + std::to_string(c.motor + 1) + " started");
+  return CommandResult{true, "", {{"finger", name}, {"motor", c.motor + 1}}};
+}
+
+namespace {
+
+/// Velocity lag of the logged velocity (FitOptions::velocity_lag) as
+/// `phalanx identify` takes it: the simulated finger's sensor model, else 0.
+double velocity_lag_of(host::HostBus& bus, std::uint8_t node, const idf::IdLog& log) {
+  if (auto* sim = dynamic_cast<host::SimHandBus*>(&bus); sim != nullptr) {
+    if (board::sim_hand::SimFinger* f = sim->hand().finger_by_node(node); f != nullptr) {
+      return idf::first_order_velocity_lag(f->sim().plant().params().sensors.velocity_cutoff, log.period);
+    }
+  }
+  return 0.0;
+}
+
+nlohmann::json result_json(const idf::IdLog& log, const idf::MotorFit& m, double kt) {
+  nlohmann::json j;
+  j["motor"] = m.motor;
+  j["feasible"] = m.feasible();
+  j["problems"] = m.problems;
+  j["temperature_start"] = m.temperature_start;
+  j["temperature_end"] = m.temperature_end;
+  // The measured points of the eight friction runs: velocity, kt duty (tau_est, eq 2.11).
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < log.runs.size() && r < firmware::kIdRuns; ++r) total += log.runs[r].size;
+  const std::size_t step = std::max<std::size_t>(1, (total + kMaxPoints - 1) / kMaxPoints);
+  nlohmann::json v = nlohmann::json::array();
+  nlohmann::json tau = nlohmann::json::array();
+  double vmax = 0.0;
+  std::size_t k = 0;
+  for (std::size_t r = 0; r < log.runs.size() && r < firmware::kIdRuns; ++r) {
+    for (std::size_t s = 0; s < log.runs[r].size; ++s, ++k) {
+      const double vel = log.velocity[log.runs[r].begin + s];
+      vmax = std::max(vmax, std::abs(vel));
+      if (k % step != 0) continue;
+      v.push_back(vel);
+      tau.push_back(kt * log.duty[log.runs[r].begin + s]);
+    }
+  }
+  j["points"] = {{"v", v}, {"tau", tau}};
+  // Each model's curve from its own Fit::friction (the fits are not redone here).
+  nlohmann::json grid = nlohmann::json::array();
+  const double top = vmax > 0.0 ? vmax * 1.05 : 1.0;
+  for (int n = -kCurvePoints; n <= kCurvePoints; ++n) {
+    if (n != 0) grid.push_back(top * static_cast<double>(n) / kCurvePoints);
+  }
+  j["grid"] = grid;
+  nlohmann::json fits = nlohmann::json::array();
+  for (const idf::Fit& f : m.fits) {
+    nlohmann::json r{{"routine", f.routine},
+                     {"b", f.b},
+                     {"c", f.c},
+                     {"I", f.I},
+                     {"c_pos", f.c_pos},
+                     {"c_neg", f.c_neg},
+                     {"condition", f.condition},
+                     {"condition_scaled", f.condition_scaled},
+                     {"sse", f.sse},
+                     {"rows", f.rows},
+                     {"feasible", f.feasible},
+                     {"reasons", f.reasons}};
+    if (f.routine != "inertia") {
+      nlohmann::json curve = nlohmann::json::array();
+      for (const auto& g : grid) curve.push_back(f.friction(g.get<double>()));
+      r["curve"] = curve;
+    }
+    fits.push_back(r);
+  }
+  j["fits"] = fits;
+  return j;
+}
+
+}  // namespace
+
+void HandSession::run_identify() {
+  const IdentifyJob job = *identify_job_;
+  identify_job_.reset();
+  const bridge::FingerLink& f = link_.fingers()[job.finger];
+  const std::string name = f.name;
+  const std::uint8_t node = f.node;
+  const double t0 = now_s();
+  nlohmann::json phases = nlohmann::json::array();  // [{phase, run, from_s}], one per change of phase or run
+  idf::SessionOptions so;
+  so.timeout = host::Micros(static_cast<std::int64_t>(static_cast<double>(p_.identify_timeout) * kUsPerS));
+  so.progress_period = host::Micros(static_cast<std::int64_t>(static_cast<double>(p_.identify_progress) * kUsPerS));
+  std::uint8_t last_phase = 0xFF;
+  std::uint8_t last_run = 0xFF;
+  so.on_progress = [&](const idf::IdProgress& pr) {
+    const double el = static_cast<double>(pr.elapsed.count()) / kUsPerS;
+    if (pr.phase != last_phase || pr.run != last_run) {
+      phases.push_back({{"phase", idf::phase_name(pr.phase)}, {"run", pr.run}, {"from_s", el}});
+      last_phase = pr.phase;
+      last_run = pr.run;
+    }
+    set_identify_state({{"state", "running"},
+                        {"finger", name},
+                        {"motor", job.motor + 1},
+                        {"phase", idf::phase_name(pr.phase)},
+                        {"run", pr.run},
+                        {"samples", pr.samples},
+                        {"elapsed_s", el},
+                        {"phases", phases}});
+  };
+  idf::MotorRun run;
+  bool aborted = false;
+  std::string error;
+  try {
+    run = idf::run_motor(*bus_, node, job.motor, so);
+    if (!run.ok) error = run.error;
+  } catch (const IdentifyAborted&) {
+    aborted = true;
+    error = "stopped from the page: the finger was commanded idle";
+  } catch (const std::exception& e) {
+    error = std::string("the bus failed: ") + e.what();
+  }
+  identifying_.store(false);
+  identify_abort_.store(false);
+  try {
+    if (aborted) link_.send_command(job.finger, pdo::kCommandIdle);
+    // run_motor leaves the finger pre-operational (as it boots); the dashboard needs its PDOs.
+    host::NmtMaster(*bus_).start(node);
+  } catch (const std::exception& e) {
+    error += std::string(error.empty() ? "" : "; ") + "NMT start after it: " + e.what();
+  }
+  const double elapsed = now_s() - t0;
+  nlohmann::json state{{"finger", name},
+                       {"motor", job.motor + 1},
+                       {"elapsed_s", elapsed},
+                       {"phases", phases},
+                       {"run", last_run},
+                       {"samples", 0},
+                       {"phase", last_phase == 0xFF ? std::string("-") : idf::phase_name(last_phase)}};
+  if (!error.empty() || !run.ok) {
+    state["state"] = "failed";
+    state["error"] = error.empty() ? std::string("the sequence did not finish") : error;
+    log("error",
+        name + ": identification of motor " + std::to_string(job.motor + 1) + ": " + state["error"].get<std::string>());
+    set_identify_state(std::move(state));
+    publish_overview();
+    return;
+  }
+  const firmware::FirmwareParams& base = drive_[job.finger].committed;
+  idf::FitOptions fo;
+  fo.kt = static_cast<double>(base.controller.actuator.kt);
+  fo.nominal_inertia = static_cast<double>(job.motor == 0   ? base.controller.frs_distal.nominal_inertia_1
+                                           : job.motor == 1 ? base.controller.frs_base.nominal_inertia_2
+                                                            : base.controller.frs_base.nominal_inertia_3);
+  fo.velocity_lag = velocity_lag_of(raw_bus_, node, run.log);
+  const idf::MotorFit fit = idf::fit_motor(run.log, fo);
+  nlohmann::json result = result_json(run.log, fit, fo.kt);
+  result["finger"] = name;
+  result["duration_s"] = static_cast<double>(run.duration.count()) / kUsPerS;
+  result["velocity_lag_s"] = fo.velocity_lag;
+  result["kt"] = fo.kt;
+  state["state"] = "done";
+  state["samples"] = run.log.velocity.size();
+  state["feasible"] = fit.feasible();
+  const idf::Fit* thesis = fit.find("thesis");
+  char b[200];
+  std::snprintf(b, sizeof b, "%s motor %d: identified in %.1f s: thesis b %.4f N m s/rad, c %.4f N m (%s)",
+                name.c_str(), job.motor + 1, result["duration_s"].get<double>(), thesis != nullptr ? thesis->b : 0.0,
+                thesis != nullptr ? thesis->c : 0.0, fit.feasible() ? "feasible" : "NOT feasible");
+  state["summary"] = b;
+  {
+    const std::lock_guard lock(overview_mutex_);
+    identify_result_ = std::move(result);
+    identify_state_ = std::move(state);
+  }
+  log("info", b);
+  publish_overview();
 }
 
 }  // namespace phalanx::ui

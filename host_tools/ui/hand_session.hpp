@@ -20,6 +20,21 @@
 // keepalive) -> jog (a JointMotion playing) -> run at its end; a page that
 // put a finger into run or jog owns it: when that page's WebSocket closes
 // the finger is held (run, frozen reference) for hold_time, then idle.
+//
+// Slow values (no PDO carries them): one SDO read per slow_poll_period
+// across all fingers, in turn: HandLink::poll_slow's nine (committed CRC,
+// the three motor temperatures 0x2200/13..15, the CAN controller counters
+// 0x2204/1..5), then the stored CRC (0x2100/9): a finger's set every ten
+// periods, the hand's every 50 (2.5 s at 50 ms).
+//
+// Identification (a page's {"cmd":"identify"}): host::identify::run_motor,
+// the session `phalanx identify` runs, on the bus thread through the
+// servicing bus (the other fingers' keepalives and the telemetry go on);
+// its progress (phase, run, samples) goes into the overview's "identify";
+// the log is fitted by host::identify::fit_motor (thesis, Connette, the
+// inertia) and the torque-velocity points with each model's curve are
+// served by identify_result(). While it runs every command but stop is
+// refused at once; stop aborts it (idle command to the finger).
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -63,9 +78,20 @@ struct Sample {
 
 /// A command from a page or an HTTP client. Angles in rad.
 struct Command {
-  enum class Kind : std::uint8_t { run, idle, clear_fault, jog, stop, params_table, params_diff, params_commit };
+  enum class Kind : std::uint8_t {
+    run,
+    idle,
+    clear_fault,
+    jog,
+    stop,
+    params_table,
+    params_diff,
+    params_commit,
+    identify
+  };
   Kind kind = Kind::stop;
   std::size_t finger = 0;
+  std::uint8_t motor = 0;   // identify: 0..2 (motor 1..3)
   Joints target{};          // jog
   nlohmann::json edits;     // params: {"controller.pd.kp": "8", ...}
   bool store = false;       // params_commit
@@ -108,6 +134,8 @@ class HandSession {
   [[nodiscard]] std::string candump(double from_wall_ms, double to_wall_ms) const;
   /// Messages for the pages and the log ("info" / "error", text).
   void set_log(std::function<void(const std::string& level, const std::string& text)> log);
+  /// The last identification's result (JSON: points, fits, curves), or null.
+  [[nodiscard]] nlohmann::json identify_result() const;
   /// The finger index of a name, or nullopt.
   [[nodiscard]] std::optional<std::size_t> finger_index(const std::string& name) const;
   [[nodiscard]] std::size_t finger_count() const { return link_.fingers().size(); }
@@ -152,6 +180,9 @@ class HandSession {
   void publish_overview();
   void publish_hand_model();
   void slow_poll();
+  CommandResult start_identify(const Command& c);
+  void run_identify();
+  void set_identify_state(nlohmann::json state);
   void log(const std::string& level, const std::string& text);
   [[nodiscard]] double now_s() const;
   [[nodiscard]] std::string reason_of_last_command(std::size_t i);
@@ -166,16 +197,28 @@ class HandSession {
   double next_overview_ = 0.0;
   double next_poll_ = 0.0;
   std::size_t poll_finger_ = 0;
+  std::size_t poll_slot_ = 0;  // 0..kSlowValues: HandLink's values, then the stored CRC
   double load_window_start_ = 0.0;
   std::uint64_t load_bits_ = 0;
   std::uint64_t frames_rx_ = 0;  // every frame, SDO transfers included
   std::uint64_t frames_tx_ = 0;
   double bus_load_ = 0.0;
   bool in_service_ = false;
+  std::string bus_error_;  // the bus's last failure while it is gone ("" = fine)
 
   mutable std::mutex queue_mutex_;
   std::deque<std::unique_ptr<Pending>> queue_;
   std::vector<std::uint64_t> gone_;  // owners whose pages closed (taken by the bus thread)
+
+  struct IdentifyJob {
+    std::size_t finger = 0;
+    std::uint8_t motor = 0;
+  };
+  std::optional<IdentifyJob> identify_job_;  // bus thread: started by execute(), run by run()
+  std::atomic<bool> identifying_{false};
+  std::atomic<bool> identify_abort_{false};
+  nlohmann::json identify_state_;   // under overview_mutex_: the overview's "identify"
+  nlohmann::json identify_result_;  // under overview_mutex_
 
   mutable std::mutex sample_mutex_;
   std::vector<Sample> samples_;

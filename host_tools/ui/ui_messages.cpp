@@ -24,15 +24,15 @@ ParsedCommand parse_command(std::string_view text, const HandSession& session, s
   const std::string cmd = j["cmd"].get<std::string>();
   Command c;
   c.owner = owner;
-  static const std::vector<std::pair<std::string, Command::Kind>> kinds{
-      {"run", Command::Kind::run},
-      {"idle", Command::Kind::idle},
-      {"clear_fault", Command::Kind::clear_fault},
-      {"jog", Command::Kind::jog},
-      {"stop", Command::Kind::stop},
-      {"params", Command::Kind::params_table},
-      {"params_diff", Command::Kind::params_diff},
-      {"params_commit", Command::Kind::params_commit}};
+  static const std::vector<std::pair<std::string, Command::Kind>> kinds{{"run", Command::Kind::run},
+                                                                        {"idle", Command::Kind::idle},
+                                                                        {"clear_fault", Command::Kind::clear_fault},
+                                                                        {"jog", Command::Kind::jog},
+                                                                        {"stop", Command::Kind::stop},
+                                                                        {"params", Command::Kind::params_table},
+                                                                        {"params_diff", Command::Kind::params_diff},
+                                                                        {"params_commit", Command::Kind::params_commit},
+                                                                        {"identify", Command::Kind::identify}};
   bool known = false;
   for (const auto& [name, kind] : kinds) {
     if (name == cmd) {
@@ -72,6 +72,14 @@ ParsedCommand parse_command(std::string_view text, const HandSession& session, s
       }
       c.target[a] = host::rad(t[a].get<double>());
     }
+  }
+  if (c.kind == Command::Kind::identify) {
+    const auto& m = j.contains("motor") ? j["motor"] : nlohmann::json();
+    if (!m.is_number_integer() || m.get<int>() < 1 || m.get<int>() > 3) {
+      out.error = "identify: \"motor\" must be 1, 2 or 3 (1 = distal, 2, 3 = base)";
+      return out;
+    }
+    c.motor = static_cast<std::uint8_t>(m.get<int>() - 1);
   }
   if (c.kind == Command::Kind::params_diff || c.kind == Command::Kind::params_commit) {
     if (!j.contains("edits") || !j["edits"].is_object()) {

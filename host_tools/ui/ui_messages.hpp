@@ -9,6 +9,8 @@
 //   {"cmd":"stop"}                                   every finger idle
 //   {"cmd":"params", "finger":"index"}               the committed set as a table (a read)
 //   {"cmd":"params_diff"|"params_commit", "finger":"index", "edits":{"key":"value",...}, "store":true}
+//   {"cmd":"identify", "finger":"index", "motor":1|2|3}  identification of one motor (progress in the
+//                                                    overview's "identify", the result from GET /api/identify)
 // Telemetry batch: {"t":"tel","s":[[finger, t_s, rx_wall_ms, q0,q1,q2, r0,r1,r2,
 //   v0,v1,v2, tau0,tau1,tau2, cross, mode], ...]}: degrees, deg/s, N m; a
 //   reference of null when the finger is not driven.

@@ -16,7 +16,9 @@ namespace phalanx::ui {
 struct UiParams {
   float stream_period = 0.02F;        // s, telemetry batches to the pages (every TPDO1 in them)
   float overview_period = 0.5F;       // s, overview message (NMT, mode, fault, CRCs, bus)
-  float slow_poll_period = 0.25F;     // s, one finger's SDO reads (CRCs) per period, in turn
+  float slow_poll_period = 0.05F;     // s, one SDO read (CRCs, temperatures, CAN counters) per period, fingers in turn
+  float identify_timeout = 120.0F;    // s of bus time for one motor's identification sequence
+  float identify_progress = 0.25F;    // s, the 0x2104 progress read while identification runs
   float keepalive_period = 0.005F;    // s, RPDO1 refresh while a finger runs (its own timeout: 20 ms)
   float reference_period = 0.002F;    // s, RPDO1 while a jog moves
   float jog_speed_fraction = 0.5F;    // 1, jog peak speed as a fraction of limits.velocity_max
@@ -33,8 +35,13 @@ struct UiParams {
     using control::ParamMeta;
     v(ParamMeta{"stream_period", "s", 0.005F, 1.0F, "telemetry batches to the pages"}, self.stream_period);
     v(ParamMeta{"overview_period", "s", 0.05F, 10.0F, "overview message period"}, self.overview_period);
-    v(ParamMeta{"slow_poll_period", "s", 0.05F, 60.0F, "SDO reads of one finger's CRCs, fingers in turn"},
+    v(ParamMeta{"slow_poll_period", "s", 0.01F, 60.0F,
+                "one SDO read of the slow values (CRCs, temperatures, CAN counters) per period, fingers in turn"},
       self.slow_poll_period);
+    v(ParamMeta{"identify_timeout", "s", 1.0F, 3600.0F, "bus time for one motor's identification sequence"},
+      self.identify_timeout);
+    v(ParamMeta{"identify_progress", "s", 0.05F, 5.0F, "0x2104 progress read period while identification runs"},
+      self.identify_progress);
     v(ParamMeta{"keepalive_period", "s", 0.001F, 0.01F, "RPDO1 refresh while a finger runs (beats its 20 ms timeout)"},
       self.keepalive_period);
     v(ParamMeta{"reference_period", "s", 0.001F, 0.01F, "RPDO1 period while a jog moves"}, self.reference_period);

@@ -154,6 +154,7 @@ int UiServer::on_http(mg_connection* conn) {
       return reply(conn, kHttpOk, "application/json", j.dump());
     }
     if (p == "/api/overview") return reply(conn, kHttpOk, "application/json", session_.overview());
+    if (p == "/api/identify") return reply(conn, kHttpOk, "application/json", session_.identify_result().dump());
     if (p == "/api/candump") {
       double from = 0.0;
       double to = 0.0;

@@ -11,6 +11,11 @@
 //   - the stop button idles every finger;
 //   - a page that goes away: its jogged finger is held, then idle;
 //   - a viewer without the token is read-only;
+//   - the overview shows every finger's motor temperatures and its CAN
+//     controller counters (read by SDO at a low rate): numbers, not '-';
+//   - identification of one motor of one finger started from the page:
+//     progress per phase while it runs, then the torque-velocity plot with
+//     the thesis and Connette fits (IDENTIFY_FINGER / IDENTIFY_MOTOR);
 //   - performance: requestAnimationFrame intervals above 1.5 frame periods
 //     (dropped frames) and TPDO receive -> draw latency (median, p99) with
 //     five fingers streaming, written to OUT_DIR/perf.json.
@@ -42,6 +47,8 @@ const failures = [];
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const t0 = Date.now();
 const HOLD_TIME_S = 0.5;  // UiParams::hold_time (default)
+const IDENTIFY_FINGER = 'index';
+const IDENTIFY_MOTOR = 1;  // the distal motor: one motor keeps the test short (duration in the log)
 
 async function waitFor(page, fn, arg, timeout, what) {
   try {
@@ -78,6 +85,21 @@ try {
     'the overview lists five fingers: ' + rows.join(', '), failures);
   const access = await page.$eval('#access', (e) => e.textContent);
   check(access.startsWith('control'), 'the page with the token is in control (' + access + ')', failures);
+  // Temperatures and CAN counters: one SDO read per 50 ms across the hand, a finger's ten in 0.5 s.
+  const slow = await waitFor(page, () => window.__ui.overview.fingers.every((f) => f.temperature && f.can) &&
+    document.querySelectorAll('#overview tbody tr[data-temperature][data-can]').length === 5, null, 10000,
+    'temperatures and CAN counters of every finger');
+  const slowRows = await page.$$eval('#overview tbody tr', (trs) => trs.map((tr) => ({
+    finger: tr.dataset.finger, cells: [...tr.children].map((td) => td.textContent) })));
+  const head = await page.$$eval('#overview thead th', (ths) => ths.map((th) => th.textContent));
+  const col = (name) => head.indexOf(name);
+  const shown = slowRows.map((r) => ({ finger: r.finger, temp: r.cells[col('motor temperatures')],
+    can: r.cells[col('CAN TEC / REC')], counts: r.cells[col('bus-off / rx overruns / tx errors')] }));
+  const numeric = shown.every((r) => /^-?\d+\.\d \/ -?\d+\.\d \/ -?\d+\.\d degC$/.test(r.temp) &&
+    /^\d+ \/ \d+$/.test(r.can) && /^\d+ \/ \d+ \/ \d+$/.test(r.counts));
+  const plausible = shown.every((r) => r.temp.split(' / ').every((t) => Number.parseFloat(t) > -40 && Number.parseFloat(t) < 150));
+  check(slow && numeric && plausible, 'the overview shows temperatures and CAN counters as numbers: ' +
+    shown.map((r) => r.finger + ' ' + r.temp + ', TEC/REC ' + r.can + ', ' + r.counts).join('; '), failures);
   await shot(page, '1_overview');
 
   // ---- jog of the index flexion ----
@@ -205,6 +227,51 @@ try {
   const allIdle = await waitFor(page, () => window.__ui.overview.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle'), null, 3000, 'all idle');
   check(allIdle, 'the stop button idles every finger: ' + (await overviewOf(page)).map((f) => f.name + ' ' + f.mode).join(', '), failures);
   await shot(page, '7_after_stop');
+
+  // ---- identification of one motor from the page ----
+  await page.evaluate(() => window.__ui.showView('identify'));
+  await page.select('#id-finger', IDENTIFY_FINGER);
+  await page.select('#id-motor', String(IDENTIFY_MOTOR));
+  const tId = Date.now();
+  await page.click('#id-start');
+  const seen = new Set();
+  let runningSeen = false;
+  let progressShot = false;
+  let idState = null;
+  while (Date.now() - tId < 110000) {
+    idState = await page.evaluate(() => window.__ui.identify && Object.assign({}, window.__ui.identify,
+      { text: document.getElementById('id-status').textContent }));
+    if (idState && idState.state === 'running' && idState.finger === IDENTIFY_FINGER) {
+      runningSeen = true;
+      seen.add(idState.phase);
+      if (!progressShot && idState.phases.length >= 3) { await shot(page, '9_identify_progress'); progressShot = true; }
+    }
+    if (idState && idState.state !== 'running' && runningSeen) break;
+    await sleep(200);
+  }
+  const idSeconds = (Date.now() - tId) / 1000;
+  console.log('identification of ' + IDENTIFY_FINGER + ' motor ' + IDENTIFY_MOTOR + ': ' + idSeconds.toFixed(1) +
+    ' s wall clock; phases seen on the page: ' + [...seen].join(', ') + '; ' + (idState ? idState.text : '-'));
+  check(runningSeen && seen.size >= 3 && idState.phases.length >= 3,
+    'identification progress per phase on the page: ' + [...seen].join(', ') + ' (' + (idState ? idState.phases.length : 0) + ' phase rows)', failures);
+  check(idState && idState.state === 'done', 'identification finished: ' + (idState ? idState.text : 'no state'), failures);
+  const plotted = await waitFor(page, () => window.__ui.idPlot && window.__ui.idResult &&
+    document.querySelectorAll('#id-fits tbody tr').length >= 5, null, 5000, 'torque-velocity plot');
+  const idPlot = await page.evaluate(() => {
+    const r = window.__ui.idResult; const p = window.__ui.idPlot;
+    return { points: r.points.v.length, series: p.series.map((s) => s.label),
+      drawnPoints: p.data[1].filter((v) => v !== null).length,
+      routines: [...document.querySelectorAll('#id-fits tbody tr')].map((tr) => tr.dataset.routine),
+      thesis: r.fits.find((f) => f.routine === 'thesis'), canvas: !!document.querySelector('#id-plot canvas') };
+  });
+  check(plotted && idPlot.canvas && idPlot.points > 100 && idPlot.drawnPoints === idPlot.points &&
+    ['thesis', 'connette_i_free', 'connette_i_fixed', 'connette_c_fixed'].every((r) => idPlot.series.includes(r) && idPlot.routines.includes(r)) &&
+    idPlot.thesis.b > 0 && idPlot.thesis.c > 0,
+    'the torque-velocity plot: ' + idPlot.points + ' measured points and the models ' + idPlot.series.slice(2).join(', ') +
+    ' (thesis b ' + (idPlot.thesis ? idPlot.thesis.b.toFixed(4) : '?') + ', c ' + (idPlot.thesis ? idPlot.thesis.c.toFixed(4) : '?') + ')', failures);
+  await shot(page, '10_identify_result');
+  const after = await overviewOf(page);
+  check(after[1].nmt === 'operational' && after[1].mode === 'idle', 'after identification the index is operational and idle again (' + after[1].nmt + ', ' + after[1].mode + ')', failures);
 
   // ---- a page that goes away while jogging: hold, then idle ----
   const page2 = await browser.newPage();

@@ -2,14 +2,22 @@
 // telemetry out) and its bus session on the simulated hand in simulated
 // time: a jog arrives, a jog outside the ranges is refused with nothing
 // sent, a page that goes away leaves its finger held then idle, a refused
-// parameter value changes nothing, stop idles every finger.
+// parameter value changes nothing, stop idles every finger; the slow
+// values (temperatures, CAN counters) arrive at one SDO read per period;
+// identification of one motor reports its phases and its fits, refuses
+// other commands meanwhile, and stop aborts it.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <mutex>
+#include <optional>
+#include <set>
 #include <thread>
+#include <vector>
 
 #include "firmware/canopen/pdo_layout.hpp"
 #include "host_tools/bus/sim_hand_bus.hpp"
@@ -251,6 +259,179 @@ TEST(UiSession, FaultShowsItsReasonAndClearFaultIdles) {
   ASSERT_TRUE(rig.eventually([&] { return rig.finger("index")["mode"] == "idle"; }));
   EXPECT_EQ(rig.finger("index")["fault"], "none");
   EXPECT_TRUE(rig.run(R"({"cmd":"jog","finger":"index","target_deg":[10,0,20]})").ok);  // it moves again
+}
+
+// Temperatures and CAN counters by SDO: every finger's, at one read per
+// slow_poll_period across the hand (counted against the bus time).
+TEST(UiSession, SlowValuesTemperaturesAndCanCountersAtOneReadPerPeriod) {
+  Rig rig;
+  ASSERT_TRUE(rig.eventually([&] {
+    const nlohmann::json ov = nlohmann::json::parse(rig.session.overview());
+    for (const auto& f : ov["fingers"]) {
+      if (f["temperature"].is_null() || f["can"].is_null()) return false;
+    }
+    return ov["time_s"].get<double>() > 6.0;
+  }));
+  const nlohmann::json ov = nlohmann::json::parse(rig.session.overview());
+  double reads = 0.0;
+  for (const auto& f : ov["fingers"]) {
+    ASSERT_EQ(f["temperature"].size(), 3U);
+    for (const auto& t : f["temperature"]) {
+      EXPECT_GT(t.get<double>(), 0.0) << f["name"];  // the simulated motors sit near ambient
+      EXPECT_LT(t.get<double>(), 100.0) << f["name"];
+    }
+    EXPECT_EQ(f["can"]["tec"], 0) << f["name"];  // a healthy simulated bus
+    EXPECT_EQ(f["can"]["bus_off"], 0) << f["name"];
+    EXPECT_EQ(f["poll_error"], "") << f["name"];
+    reads += f["slow_reads"].get<double>();
+  }
+  const double period = static_cast<double>(phalanx::ui::UiParams{}.slow_poll_period);
+  const double expected = ov["time_s"].get<double>() / period;
+  EXPECT_LE(reads, expected + 2.0) << "no storm: " << reads << " reads in " << ov["time_s"] << " s";
+  EXPECT_GE(reads, 0.8 * expected - 2.0) << reads << " reads in " << ov["time_s"] << " s";
+}
+
+nlohmann::json identify_state(Rig& rig) { return nlohmann::json::parse(rig.session.overview())["identify"]; }
+
+// One motor identified through the session, `phalanx identify`'s run_motor
+// and fit_motor: progress per phase, other commands refused meanwhile,
+// the fits and the torque-velocity points, the finger operational and idle after.
+TEST(UiSession, IdentifyOneMotorShowsPhasesAndFits) {
+  Rig rig;
+  EXPECT_FALSE(rig.run(R"({"cmd":"identify","finger":"index","motor":4})").ok);
+  const auto r = rig.run(R"({"cmd":"identify","finger":"index","motor":1})");
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_TRUE(rig.eventually([&] { return identify_state(rig)["phase"] == "steady"; }));
+  const auto busy = rig.run(R"({"cmd":"jog","finger":"thumb","target_deg":[10,0,20]})");
+  EXPECT_FALSE(busy.ok);
+  EXPECT_NE(busy.error.find("identification is running"), std::string::npos) << busy.error;
+  ASSERT_TRUE(rig.eventually([&] { return identify_state(rig)["state"] != "running"; }));
+  const nlohmann::json st = identify_state(rig);
+  ASSERT_EQ(st["state"], "done") << st.dump();
+  EXPECT_GE(st["phases"].size(), 10U) << st.dump();
+  std::set<std::string> phases;
+  for (const auto& p : st["phases"]) phases.insert(p["phase"].get<std::string>());
+  for (const char* p : {"search_negative", "search_positive", "steady", "inertia"}) {
+    EXPECT_EQ(phases.count(p), 1U) << p << " in " << st["phases"].dump();
+  }
+  const nlohmann::json res = rig.session.identify_result();
+  ASSERT_TRUE(res.is_object());
+  EXPECT_GT(res["points"]["v"].size(), 100U);
+  EXPECT_EQ(res["points"]["v"].size(), res["points"]["tau"].size());
+  std::set<std::string> routines;
+  for (const auto& f : res["fits"]) {
+    routines.insert(f["routine"].get<std::string>());
+    if (f["routine"] != "inertia") {
+      EXPECT_EQ(f["curve"].size(), res["grid"].size());
+    }
+  }
+  for (const char* rt : {"thesis", "connette_i_free", "connette_i_fixed", "connette_c_fixed", "inertia"}) {
+    EXPECT_EQ(routines.count(rt), 1U) << rt;
+  }
+  std::printf("identification of index motor 1: %.2f s of bus time, %zu points, %s\n", res["duration_s"].get<double>(),
+              res["points"]["v"].size(), st["summary"].get<std::string>().c_str());
+  ASSERT_TRUE(rig.eventually(
+      [&] { return rig.finger("index")["nmt"] == "operational" && rig.finger("index")["mode"] == "idle"; }));
+  EXPECT_TRUE(rig.run(R"({"cmd":"jog","finger":"index","target_deg":[10,0,20]})").ok);  // driven again
+}
+
+TEST(UiSession, StopAbortsIdentification) {
+  Rig rig;
+  ASSERT_TRUE(rig.run(R"({"cmd":"identify","finger":"ring","motor":2})").ok);
+  ASSERT_TRUE(rig.eventually([&] { return rig.finger("ring")["mode"] == "identify"; }));
+  ASSERT_TRUE(rig.run(R"({"cmd":"stop"})").ok);
+  const nlohmann::json st = identify_state(rig);
+  EXPECT_EQ(st["state"], "failed");
+  EXPECT_NE(st["error"].get<std::string>().find("stopped from the page"), std::string::npos) << st.dump();
+  ASSERT_TRUE(rig.eventually([&] { return rig.finger("ring")["mode"] == "idle"; }));
+}
+
+// A bus that goes away while the dashboard runs (no SocketCAN here: the
+// simulated hand behind a bus that starts failing as an unplugged adapter
+// does): the overview says so, the log says it once, commands fail with the
+// reason and nothing is driven; when it is back the banner clears.
+class FailingBus final : public phalanx::host::HostBus {
+ public:
+  explicit FailingBus(phalanx::host::HostBus& inner) : inner_(inner) {}
+  void send(const phalanx::drivers::CanFrame& f) override {
+    check();
+    inner_.send(f);
+  }
+  std::optional<phalanx::drivers::CanFrame> receive(phalanx::host::Micros timeout) override {
+    check();
+    return inner_.receive(timeout);
+  }
+  [[nodiscard]] phalanx::host::Micros now() const override { return inner_.now(); }
+  void wait(phalanx::host::Micros d) override {
+    check();
+    inner_.wait(d);
+  }
+  [[nodiscard]] std::string name() const override { return "socketcan:fake0"; }
+  [[nodiscard]] bool fd() const override { return inner_.fd(); }
+  std::atomic<bool> failing{false};
+
+ private:
+  void check() const {
+    if (failing.load()) throw phalanx::host::BusError("socketcan:fake0: read: No such device (ENODEV)");
+  }
+  phalanx::host::HostBus& inner_;
+};
+
+TEST(UiSession, BusThatGoesAwayIsReportedOnceAndClears) {
+  phalanx::host::SimHandBus sim(phalanx::board::sim_hand::SimHandOptions{}, false);
+  FailingBus bus(sim);
+  phalanx::ui::HandSession session(bus, sim.hand().options().hand, phalanx::ui::UiParams{});
+  std::mutex m;
+  std::vector<std::string> errors;
+  std::vector<std::string> infos;
+  session.set_log([&](const std::string& level, const std::string& text) {
+    const std::lock_guard lock(m);
+    (level == "error" ? errors : infos).push_back(text);
+  });
+  session.prepare_and_start();
+  std::atomic<bool> stop{false};
+  std::thread loop([&] { session.run(stop); });
+  auto bus_error = [&] { return nlohmann::json::parse(session.overview())["bus"]["error"].get<std::string>(); };
+  auto eventually = [](auto pred) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < end) {
+      if (pred()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  };
+  auto cmd = [&](const std::string& json) {
+    const auto pc = phalanx::ui::parse_command(json, session, 1);
+    return session.submit(*pc.command).get();
+  };
+  ASSERT_TRUE(cmd(R"({"cmd":"run","finger":"middle"})").ok);
+  EXPECT_EQ(bus_error(), "");
+  bus.failing.store(true);
+  ASSERT_TRUE(eventually([&] { return !bus_error().empty(); }));
+  EXPECT_NE(bus_error().find("No such device"), std::string::npos) << bus_error();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // two overview periods of failing passes
+  const auto r = cmd(R"({"cmd":"jog","finger":"middle","target_deg":[10,0,20]})");
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("the bus failed"), std::string::npos) << r.error;
+  {
+    const std::lock_guard lock(m);
+    std::size_t went = 0;
+    for (const auto& e : errors) went += e.find("the bus went away") != std::string::npos ? 1U : 0U;
+    EXPECT_EQ(went, 1U) << "said once, not every pass";
+  }
+  for (const auto& f : nlohmann::json::parse(session.overview())["fingers"]) EXPECT_EQ(f["drive"], "idle");
+  bus.failing.store(false);
+  ASSERT_TRUE(eventually([&] { return bus_error().empty(); }));
+  {
+    const std::lock_guard lock(m);
+    bool back = false;
+    for (const auto& i : infos) back = back || i.find("the bus is back") != std::string::npos;
+    EXPECT_TRUE(back);
+  }
+  // (The middle finger ran on through the outage without references: its own timeout faulted it.)
+  EXPECT_TRUE(cmd(R"({"cmd":"jog","finger":"index","target_deg":[10,0,20]})").ok) << "it drives again";
+  stop.store(true);
+  loop.join();
 }
 
 }  // namespace

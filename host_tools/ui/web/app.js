@@ -243,9 +243,14 @@ function renderOverview() {
   for (const f of ui.overview.fingers) {
     const tr = document.createElement('tr');
     tr.dataset.finger = f.name;
+    if (f.temperature) tr.dataset.temperature = f.temperature.join(',');
+    if (f.can) tr.dataset.can = [f.can.tec, f.can.rec, f.can.bus_off, f.can.rx_overruns, f.can.tx_errors].join(',');
+    // Temperatures and the finger's CAN counters by SDO at a low rate: '-' until read once.
+    const temp = f.temperature ? f.temperature.map((t) => t.toFixed(1)).join(' / ') + ' degC' : '-';
+    const can = f.can;
     const cells = [f.name, f.node, f.nmt, f.mode, f.fault, f.drive + (f.owned ? ' (page)' : ''), f.crc, f.stored_crc,
-      f.temperature === null ? 'n/a (no object)' : f.temperature, f.tpdos, f.emcy ? f.emcy + ' (' + f.last_emcy + ')' : 0,
-      f.poll_error || 'ok'];
+      temp, can ? can.tec + ' / ' + can.rec : '-', can ? can.bus_off + ' / ' + can.rx_overruns + ' / ' + can.tx_errors : '-',
+      f.tpdos, f.emcy ? f.emcy + ' (' + f.last_emcy + ')' : 0, f.poll_error || 'ok'];
     cells.forEach((c, k) => {
       const td = document.createElement('td');
       td.textContent = c;
@@ -256,7 +261,12 @@ function renderOverview() {
     const st = document.getElementById('state-' + f.name);
     if (st) st.textContent = 'mode ' + f.mode + ', fault ' + f.fault + ', drive ' + f.drive;
   }
+  renderIdentify(ui.overview.identify);
   const b = ui.overview.bus;
+  // The bus went away (the dashboard still runs): said on a banner until it is back.
+  $('bus-alert').textContent = b.error ? 'The bus ' + b.name + ' is gone: ' + b.error +
+    '. No finger is driven; commands fail until it is back.' : '';
+  $('bus-alert').classList.toggle('hidden', !b.error);
   $('bus').textContent = 'bus ' + b.name + ': load ' + (100 * b.load).toFixed(1) + ' %, frames rx ' + b.frames_rx +
     ', tx ' + b.frames_tx + ', send errors ' + b.send_errors + (b.last_error ? ' (' + b.last_error + ')' : '');
 }
@@ -391,6 +401,85 @@ function showResult(r, okText) {
   $('param-result').className = r.ok ? 'accepted' : 'refused';
 }
 
+// ---- identification ---------------------------------------------------------------
+async function startIdentify() {
+  const finger = $('id-finger').value;
+  const motor = Number($('id-motor').value);
+  ui.idShown = null;
+  const r = await send({ cmd: 'identify', finger, motor });
+  $('id-status').textContent = r.ok ? finger + ' motor ' + motor + ': started' : 'refused: ' + r.error;
+  $('id-status').className = r.ok ? '' : 'refused';
+  return r;
+}
+
+function renderIdentify(s) {
+  if (!s || !s.state) return;
+  ui.identify = s;
+  const where = s.finger + ' motor ' + s.motor;
+  let text;
+  if (s.state === 'running') {
+    text = where + ': running, phase ' + s.phase + (s.run ? ', run ' + s.run : '') + ', ' + s.samples +
+      ' samples logged, ' + s.elapsed_s.toFixed(1) + ' s';
+  } else if (s.state === 'done') {
+    text = s.summary;
+  } else {
+    text = where + ': failed: ' + s.error;
+  }
+  $('id-status').textContent = text;
+  $('id-status').className = s.state === 'failed' ? 'refused' : (s.state === 'done' ? 'accepted' : '');
+  $('id-status').dataset.state = s.state;
+  const tb = $('id-phases').querySelector('tbody');
+  tb.innerHTML = '';
+  (s.phases || []).forEach((p, k) => {
+    const tr = document.createElement('tr');
+    const last = k === s.phases.length - 1;
+    for (const c of [p.phase + (last && s.state === 'running' ? ' (now)' : ''), p.run, p.from_s.toFixed(2)]) {
+      const td = document.createElement('td'); td.textContent = c; tr.appendChild(td);
+    }
+    tb.appendChild(tr);
+  });
+  if (s.state === 'done' && ui.idShown !== s.summary) { ui.idShown = s.summary; loadIdentifyResult(); }
+}
+
+const FIT_COLORS = { thesis: '#e53935', connette_i_free: '#1e88e5', connette_i_fixed: '#43a047', connette_c_fixed: '#fb8c00' };
+
+// The torque-velocity plot (Fig 2.2/2.3): the measured points of the friction
+// runs and each fitted model's curve, as the server computed them.
+async function loadIdentifyResult() {
+  const res = await fetch('/api/identify');
+  const r = await res.json();
+  ui.idResult = r;
+  if (!r || !r.points) return;
+  const curves = r.fits.filter((f) => f.curve);
+  // One x axis for uPlot: the points (no line) and the grid (the curves), merged in order.
+  const rows = [];
+  r.points.v.forEach((v, k) => rows.push([v, r.points.tau[k], null]));
+  r.grid.forEach((v, k) => rows.push([v, null, k]));
+  rows.sort((a, b) => a[0] - b[0]);
+  const data = [rows.map((x) => x[0]), rows.map((x) => x[1])];
+  curves.forEach((f) => data.push(rows.map((x) => (x[2] === null ? null : f.curve[x[2]]))));
+  const series = [{}, { label: 'tau_est = kt u (measured)', stroke: '#555', paths: () => null,
+    points: { show: true, size: 3, fill: '#555' } }];
+  curves.forEach((f) => series.push({ label: f.routine, stroke: FIT_COLORS[f.routine] || '#000', width: 2, spanGaps: true,
+    points: { show: false } }));
+  if (ui.idPlot) ui.idPlot.destroy();
+  $('id-plot').innerHTML = '';
+  ui.idPlot = new uPlot({ title: r.finger + ' motor ' + r.motor + ': torque against velocity with the fitted models',
+    width: 900, height: 420, series, scales: { x: { time: false } },
+    axes: [{ label: 'velocity (rad/s)' }, { label: 'torque (N m)' }], legend: { live: false } }, data, $('id-plot'));
+  const tb = $('id-fits').querySelector('tbody');
+  tb.innerHTML = '';
+  for (const f of r.fits) {
+    const tr = document.createElement('tr');
+    tr.dataset.routine = f.routine;
+    for (const c of [f.routine, f.b.toFixed(4), f.c.toFixed(4), f.I.toExponential(3), f.condition.toPrecision(3),
+      f.sse.toPrecision(3), f.feasible ? 'yes' : 'no', f.reasons.join('; ')]) {
+      const td = document.createElement('td'); td.textContent = c; tr.appendChild(td);
+    }
+    tb.appendChild(tr);
+  }
+}
+
 // ---- export --------------------------------------------------------------------------
 function shownWindow() {
   const span = Number($('window').value);
@@ -447,6 +536,7 @@ function setup() {
   const sel = $('param-finger');
   sel.innerHTML = '';
   for (const f of ui.hand.fingers) { const o = document.createElement('option'); o.value = o.textContent = f.name; sel.appendChild(o); }
+  $('id-finger').innerHTML = sel.innerHTML;
 }
 
 document.querySelectorAll('.tab').forEach((t) => { t.onclick = () => showView(t.dataset.view); });
@@ -457,6 +547,7 @@ $('window').onchange = () => { ui.dirty = true; };
 $('export-csv').onclick = exportCsv;
 $('export-candump').onclick = exportCandump;
 $('param-finger').onchange = loadParams;
+$('id-start').onclick = startIdentify;
 $('param-reload').onclick = loadParams;
 $('param-filter').oninput = renderParams;
 $('param-preview').onclick = previewParams;
@@ -464,5 +555,6 @@ $('param-commit').onclick = commitParams;
 $('param-discard').onclick = () => { ui.staged = {}; renderParams(); showStaged(); };
 setInterval(() => { if (!$('view-plots').classList.contains('hidden')) { const p = perfSummary(); $('perf').textContent = 'frames ' + p.frames + ', dropped ' + p.dropped + ', latency median ' + p.median_ms.toFixed(1) + ' ms, p99 ' + p.p99_ms.toFixed(1) + ' ms'; } }, 1000);
 ui.perfSummary = perfSummary; ui.exportCsv = exportCsv; ui.exportCandump = exportCandump; ui.send = send; ui.jog = jog; ui.showView = showView;
+ui.startIdentify = startIdentify;
 connect();
 requestAnimationFrame(frame);
