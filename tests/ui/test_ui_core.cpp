@@ -299,15 +299,32 @@ nlohmann::json identify_state(Rig& rig) { return nlohmann::json::parse(rig.sessi
 TEST(UiSession, IdentifyOneMotorShowsPhasesAndFits) {
   Rig rig;
   EXPECT_FALSE(rig.run(R"({"cmd":"identify","finger":"index","motor":4})").ok);
+  // The thumb runs meanwhile: its keepalives must go on (else its own 20 ms timeout faults it).
+  ASSERT_TRUE(rig.run(R"({"cmd":"run","finger":"thumb"})").ok);
+  (void)rig.session.take_samples();
   const auto r = rig.run(R"({"cmd":"identify","finger":"index","motor":1})");
   ASSERT_TRUE(r.ok) << r.error;
-  ASSERT_TRUE(rig.eventually([&] { return identify_state(rig)["phase"] == "steady"; }));
+  // Running, and its first steady phase is in the rows (the overview is a
+  // snapshot every overview_period: a 0.1 s phase may fall between two).
+  ASSERT_TRUE(rig.eventually([&] {
+    const nlohmann::json st = identify_state(rig);
+    if (!st.is_object() || st["state"] != "running") return false;
+    for (const auto& p : st["phases"]) {
+      if (p["phase"] == "steady") return true;
+    }
+    return false;
+  }));
   const auto busy = rig.run(R"({"cmd":"jog","finger":"thumb","target_deg":[10,0,20]})");
   EXPECT_FALSE(busy.ok);
   EXPECT_NE(busy.error.find("identification is running"), std::string::npos) << busy.error;
   ASSERT_TRUE(rig.eventually([&] { return identify_state(rig)["state"] != "running"; }));
   const nlohmann::json st = identify_state(rig);
   ASSERT_EQ(st["state"], "done") << st.dump();
+  std::size_t thumb_samples = 0;
+  for (const auto& s : rig.session.take_samples()) thumb_samples += s.finger == 0 ? 1U : 0U;
+  // TPDO1 at 100 Hz over the 13.5 s sequence: the telemetry went on too.
+  EXPECT_GT(thumb_samples, 1000U);
+  EXPECT_EQ(rig.finger("thumb")["mode"], "run") << rig.finger("thumb")["fault"];
   EXPECT_GE(st["phases"].size(), 10U) << st.dump();
   std::set<std::string> phases;
   for (const auto& p : st["phases"]) phases.insert(p["phase"].get<std::string>());

@@ -406,6 +406,10 @@ async function startIdentify() {
   const finger = $('id-finger').value;
   const motor = Number($('id-motor').value);
   ui.idShown = null;
+  // The last run's plot and fits go: what is shown belongs to this run.
+  if (ui.idPlot) { ui.idPlot.destroy(); ui.idPlot = null; }
+  ui.idResult = null;
+  $('id-fits').querySelector('tbody').innerHTML = '';
   const r = await send({ cmd: 'identify', finger, motor });
   $('id-status').textContent = r.ok ? finger + ' motor ' + motor + ': started' : 'refused: ' + r.error;
   $('id-status').className = r.ok ? '' : 'refused';
