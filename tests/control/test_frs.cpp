@@ -76,6 +76,7 @@ VirtualPlantConfig tuned(double omega, double g) {
   c.w_position = static_cast<float>(omega);
   c.gain = static_cast<float>(omega);
   c.dob_cutoff = static_cast<float>(g);
+  c.position_deadband = 0.0F;  // these loops have exact sensors; the dead band has its own tests
   return c;
 }
 
@@ -103,6 +104,32 @@ TYPED_TEST(Frs, ConstantDisturbanceIsRejected) {
   // the bound above is 100x tighter than 50 / 3600 = 0.014.
 }
 
+TYPED_TEST(Frs, TheDeadBandStopsIntegrationOnAResidueAndBoundsTheError) {
+  using T = TypeParam;
+  // A finger held by stiction 3e-5 rad from target (below what the encoder
+  // and Q15.16 resolve): without a dead band the DOB ramps the output every
+  // period; with a 4.8e-5 rad band it stays at zero.
+  for (const float band : {0.0F, 4.8e-5F}) {
+    VirtualPlantConfig c = tuned(120.0, 800.0);
+    c.position_deadband = band;
+    VirtualPlantController<T> vp;
+    ASSERT_TRUE(vp.configure(c, 1e-3F).ok());
+    vp.reset(S<T>(3e-5), T(0));
+    double u = 0;
+    for (int k = 0; k < 500; ++k) u = D(vp.update(S<T>(3e-5), T(0)));  // stuck: nothing moves
+    if (band == 0.0F) {
+      EXPECT_LT(u, -50.0) << "no band: the output winds up on the residue";
+    } else {
+      EXPECT_EQ(u, 0.0) << "inside the band: nothing is integrated";
+    }
+  }
+  // A constant disturbance: the loop settles at the band's edge, not beyond.
+  VirtualPlantConfig c = tuned(60.0, 480.0);
+  c.position_deadband = 4.8e-5F;
+  IdealFunctionLoop<T> loop(c, 0.0);
+  EXPECT_NEAR(loop.run(1500, 50.0), -4.8e-5, tol<T>(1e-6, 2e-5));
+}
+
 TYPED_TEST(Frs, AntiWindupKeepsTheOvershootSmallUnderSaturation) {
   using T = TypeParam;
   const double f0 = -0.2, limit = 100.0;  // rad, rad/s^2: saturates for a long time
@@ -119,7 +146,7 @@ TYPED_TEST(Frs, BaseJointSynchronisesMotorsWithDifferentFriction) {
   using T = TypeParam;
   // Two decoupled motors In qddot = tau - d_j with very different constant
   // load torques: the base joint ends on target with no abduction error.
-  FrsBaseJointConfig cfg;
+  FrsBaseJointConfig cfg;  // (tuned(): no dead band)
   cfg.abduction = tuned(60.0, 480.0);
   cfg.flexion = tuned(60.0, 480.0);
   FrsBaseJointController<T> c;

@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "board/sim/param_file.hpp"
+#include "host_tools/experiment/closed_loop.hpp"
 #include "host_tools/experiment/family.hpp"
+#include "host_tools/experiment/metrics.hpp"
 #include "host_tools/experiment/plant_family.hpp"
 
 namespace ex = phalanx::experiment;
@@ -263,4 +265,29 @@ TEST(FamilyJudging, EachGatedBoundFailsThePlantAndSaysWhy) {
   p.errors.push_back("frs_fc-h-blended: threw");
   ex::judge_plant(p, 120.0);
   EXPECT_FALSE(p.pass);
+}
+
+TEST(PlantFamily, TheObserversPairTheDelayedInputOnAHeavyFinger) {
+  // Plant 0 of seed 1 (motor 2 at 1.75x the nominal inertia) with the
+  // realistic drive (one period of computation delay): with the function
+  // DOBs pairing each increment with the input that acted over it
+  // (actuator.delay_periods = 1) the a step settles; pairing it with the last
+  // output instead, the loop limit-cycles near 8 Hz with the torque at its
+  // limit (measured 0.21 deg steady-state error).
+  const sim::PlantParams base = sim::realistic_plant_params();
+  const ex::Family fam = ex::generate_family(base, ex::FamilyRanges{}, 1, 1, kTorqueLimit);
+  ASSERT_EQ(fam.plants.size(), 1U);
+  const auto controller = ex::controller_for_truth(ex::thumb_controller_defaults(), fam.plants[0].draw.plant);
+  ex::RunSpec spec;
+  spec.controller = ex::Controller::frs_fc;
+  spec.direction = ex::Direction::a;
+  double sse[2] = {0, 0};
+  for (int delay = 0; delay < 2; ++delay) {
+    auto c = controller;
+    c.actuator.delay_periods = static_cast<float>(delay);
+    sse[delay] =
+        ex::compute_metrics(spec, ex::run_closed_loop(spec, fam.plants[0].draw.plant, c)).steady_state_error_deg;
+  }
+  EXPECT_LT(sse[1], 0.01) << "delay paired";
+  EXPECT_GT(sse[0], 0.1) << "delay not paired: the limit cycle";
 }
