@@ -12,7 +12,10 @@
 //                     moved for stall_time -> q_min. (Replaces the thesis's
 //                     person pushing the motor; re-found on every run, so
 //                     sensor drift does not matter.)
-//   search_positive   the same upwards -> q_max
+//   search_positive   the same upwards -> q_max. A motor that stalls here
+//                     within stall_velocity stall_time of q_min never broke
+//                     away (its stiction is above kt search_pwm_max): that
+//                     is no_breakaway, not a workspace of zero width.
 //   (guided instead)  start(motor, m, guided = true) replaces the two
 //   guided_negative   searches for fingers whose stops must not be hit by
 //   guided_positive   the drive: motor j is left free (duty 0, the other
@@ -27,7 +30,17 @@
 //                     per end, else end_not_reached. Everything after it is
 //                     the same, and keeps margin / 2 off the limits found.
 //   (compute)         usable workspace [lo, hi] = [q_min + margin, q_max - margin];
-//                     v100 = min((hi - lo) / window_time, velocity_cap, limits.velocity_max)
+//                     v100 = min((hi - lo) / window_time, velocity_cap, limits.velocity_max).
+//                     The levels fit the workspace: if that puts the lowest
+//                     level (25 %) below stall_velocity (a level the config
+//                     itself calls a stall), v100 rises to the fastest level
+//                     whose N samples (decimation 1) fit into log_spread of
+//                     its free travel, v_fit = s W / (N ts + s (t_a + t_s))
+//                     (W = hi - lo, s = log_spread). workspace_too_small only
+//                     if even then v_fit / 4 < stall_velocity, i.e. the stops
+//                     are closer than
+//                       2 margin + 4 stall_velocity (N ts / s + t_a + t_s)
+//                     (0.170 rad = 9.8 deg with the defaults), or W <= 0.
 //   8 runs            levels 25/50/75/100 % of v100; run r = 2 level + d,
 //                     d = 0: negative (starts at hi), d = 1: positive (starts at lo)
 //     reposition      ramp to the run's start at search_velocity, hold settle_time
@@ -131,11 +144,14 @@ enum class IdPhase : std::uint8_t {
 enum class IdError : std::uint8_t {
   none = 0,
   limit_not_found,      // no stall (or the run's start not reached) within search_timeout
-  workspace_too_small,  // q_max - q_min <= 2 margin
+  workspace_too_small,  // the smallest useful levels do not fit (see plan(): the bound)
   run_overran,          // a run reached the far end before its N samples
   aborted,              // abort() (mode change, fault)
   end_not_reached,      // guided: the motor was not brought to an end (and held) within guided_timeout
+  no_breakaway,         // the search could not move the motor off its lower end: stiction above kt search_pwm_max
 };
+
+inline constexpr IdError kIdErrorLast = IdError::no_breakaway;
 
 [[nodiscard]] constexpr const char* to_string(IdError e) {
   switch (e) {
@@ -151,8 +167,21 @@ enum class IdError : std::uint8_t {
       return "aborted";
     case IdError::end_not_reached:
       return "end_not_reached";
+    case IdError::no_breakaway:
+      return "no_breakaway";
   }
   return "?";
+}
+
+/// The shortest distance between the stops (rad) for which the sequence
+/// still has a useful set of levels: plan()'s v_fit / 4 = stall_velocity,
+/// plus the margins. Below it plan() refuses with workspace_too_small. The
+/// cycle-rounding of accel_time and settle_time is ignored (a bound, not the
+/// exact threshold). 0 when log_spread is 0 (then the window rule alone decides).
+[[nodiscard]] constexpr float identification_min_span(const IdentificationConfig& c, float period_s) {
+  if (!(c.log_spread > 0.0F)) return 0.0F;
+  return 2.0F * c.margin + c.stall_velocity / kIdLowestLevel *
+                               (c.samples_per_run * period_s / c.log_spread + c.accel_time + c.settle_time);
 }
 
 /// One logged sample: velocity and duty of the selected motor, quantised.
@@ -381,6 +410,9 @@ class Identification {
             q_min_ = q;
             q_ramp_ = q;
             enter(IdPhase::search_positive);
+          } else if (!(p_.rest_band < q - q_min_)) {
+            fail(IdError::no_breakaway);  // it never left q_min: not a stop, stiction
+            return hold_all(m);
           } else {
             q_max_ = q;
             if (!plan()) return hold_all(m);
@@ -531,8 +563,8 @@ class Identification {
   }
 
   /// Workspace, levels, log spacing and the inertia segment from the limits
-  /// found. False (and failed) if the workspace is empty or cannot hold the
-  /// 100 % level's N samples.
+  /// found. False (and failed) if the workspace is empty or even the
+  /// fastest levels that fit it put the lowest one below stall_velocity.
   bool plan() {
     lo_ = q_min_ + p_.margin;
     hi_ = q_max_ - p_.margin;
@@ -540,9 +572,23 @@ class Identification {
       fail(IdError::workspace_too_small);
       return false;
     }
-    v100_ = math::min((hi_ - lo_) * p_.inv_window, p_.v_cap);
-    log_.set_limits(static_cast<float>(q_min_), static_cast<float>(q_max_), static_cast<float>(v100_));
     const float room = static_cast<float>(hi_ - lo_);
+    const float stall_v = static_cast<float>(p_.stall_v);
+    float v100 = math::min(room * static_cast<float>(p_.inv_window), p_.v_cap_f);
+    if (v100 * kIdLowestLevel < stall_v && p_.log_spread > 0.0F) {
+      // A short workspace: the fastest 100 % level whose N samples at
+      // decimation 1 span log_spread of the travel left after its ramps and
+      // settling: v N ts = s (W - v (t_a + t_s)).
+      const float v_fit = p_.log_spread * room /
+                          (static_cast<float>(p_.n) * p_.period_s + p_.log_spread * (p_.accel_time + p_.settle_time));
+      v100 = math::min(v_fit, p_.v_cap_f);
+    }
+    if (v100 * kIdLowestLevel < stall_v) {
+      fail(IdError::workspace_too_small);  // even the smallest useful set of levels does not fit
+      return false;
+    }
+    v100_ = T(v100);
+    log_.set_limits(static_cast<float>(q_min_), static_cast<float>(q_max_), static_cast<float>(v100_));
     for (std::uint32_t r = 0; r < kIdRuns; ++r) {
       const float speed = math::abs(static_cast<float>(level_velocity(r)));
       // Travel left for the log: the room less the ramps (v t_a / 2 each)
@@ -580,7 +626,7 @@ class Identification {
   [[nodiscard]] T level_velocity(std::uint32_t r) const {
     if (r == kIdInertiaRun) return -inertia_v_;
     // Runs come in pairs (negative, positive) per level: r / 2 is the level.
-    const T fraction = T(0.25F * static_cast<float>(r / 2U + 1U));  // NOLINT(bugprone-integer-division)
+    const T fraction = T(kIdLowestLevel * static_cast<float>(r / 2U + 1U));  // NOLINT(bugprone-integer-division)
     const T v = v100_ * fraction;
     return (r % 2U) == 0U ? -v : v;
   }

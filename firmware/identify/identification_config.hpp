@@ -17,11 +17,17 @@ inline constexpr std::size_t kIdRuns = 8;                // friction runs (veloc
 inline constexpr std::size_t kIdInertiaRun = kIdRuns;    // index of the inertia segment in the log
 inline constexpr std::size_t kIdLogRuns = kIdRuns + 1U;  // runs in the log, the inertia segment included
 inline constexpr std::size_t kIdMaxSamplesPerRun = kIdLogCapacity / kIdRuns;
+/// The levels are 1..4 quarters of the 100 % level (kIdRuns / 2 levels): the lowest is this fraction of it.
+inline constexpr float kIdLowestLevel = 1.0F / static_cast<float>(kIdRuns / 2U);
 
 struct IdentificationConfig {
   // Limit search (in place of the person pushing the motor to its stops).
   float search_velocity = 1.0F;  // rad/s, slow drive towards each stop (also used to reposition)
-  float search_pwm_max = 0.35F;  // duty limit while searching (must stay below safety.stuck_effort)
+  // Duty limit while searching (must stay below safety.stuck_effort): kt
+  // search_pwm_max = 1.35 N m at kt 3 N m breaks away any motor the plant
+  // family admits (breakaway <= 0.5 x the 2.5 N m torque limit = 1.25 N m);
+  // at 0.35 (1.05 N m) 10 of 50 family plants never left their lower end.
+  float search_pwm_max = 0.45F;
   float search_timeout = 10.0F;  // s, per direction
   float stall_velocity = 0.05F;  // rad/s: below this the motor counts as stalled
   float stall_time = 0.1F;       // s the motor must stay stalled (and must have moved before)

@@ -360,7 +360,7 @@ std::string emcy_text(const drivers::CanFrame& f) {
     s += ", fault " + fault_name(d[3]);
     if (f.len >= 5 && d[3] == static_cast<std::uint8_t>(firmware::FaultReason::identification_failed)) {
       s += " (" +
-           std::string(d[4] <= static_cast<std::uint8_t>(firmware::IdError::aborted)
+           std::string(d[4] <= static_cast<std::uint8_t>(firmware::kIdErrorLast)
                            ? firmware::to_string(static_cast<firmware::IdError>(d[4]))
                            : "?") +
            ")";

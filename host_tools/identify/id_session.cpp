@@ -1,9 +1,11 @@
 #include "host_tools/identify/id_session.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <optional>
 
 #include "firmware/app/commands.hpp"
+#include "firmware/app/finger_params.hpp"
 #include "firmware/canopen/cia301.hpp"
 #include "firmware/canopen/object_table.hpp"
 #include "firmware/canopen/pdo_layout.hpp"
@@ -82,6 +84,24 @@ std::string fault_text(const Observed& ob) {
       "the finger faulted: " + std::string(firmware::to_string(static_cast<firmware::FaultReason>(ob.fault)));
   if (ob.fault == static_cast<std::uint8_t>(firmware::FaultReason::identification_failed)) {
     t += " (" + error_name(ob.id_error) + ")";
+    const firmware::FirmwareParams defaults{};
+    const firmware::IdentificationConfig& c = defaults.identify;
+    if (ob.id_error == static_cast<std::uint8_t>(firmware::IdError::workspace_too_small)) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    ": the stops found are closer than the smallest useful set of velocity levels needs, "
+                    "2 margin + 4 stall_velocity (N ts / log_spread + accel_time + settle_time) = %.3f rad with "
+                    "the default parameters",
+                    static_cast<double>(firmware::identification_min_span(c, defaults.controller.sample_period)));
+      t += why;
+    } else if (ob.id_error == static_cast<std::uint8_t>(firmware::IdError::no_breakaway)) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    ": the search could not move the motor off its lower end; its stiction is above kt "
+                    "search_pwm_max (%.2f N m with the default parameters)",
+                    static_cast<double>(defaults.controller.actuator.kt * c.search_pwm_max));
+      t += why;
+    }
   }
   return t;
 }
