@@ -321,6 +321,8 @@ class Identification {
     p.guided_cycles = cycles(c.guided_timeout, period_s);
     p.rest_cycles = cycles(c.guided_rest_time, period_s);
     p.rest_band = T(c.stall_velocity * c.stall_time);
+    // max(margin, kt search_pwm_max / velocity_kp): the static error of the stiffest motor the search can move.
+    p.arrive_band = T(c.velocity_kp > 0.0F ? math::max(c.margin, act.kt * c.search_pwm_max / c.velocity_kp) : c.margin);
     p.stall_cycles = cycles(c.stall_time, period_s);
     p.accel_cycles = cycles(c.accel_time, period_s);
     p.settle_cycles = cycles(c.settle_time, period_s);
@@ -432,9 +434,10 @@ class Identification {
           v_ref_ = T(0);
           q_ramp_ = target;
           // Settled at the start: settle_time with the motor itself within
-          // a margin of it (a motor leaving a stop lags its ramp; stiction
-          // leaves a static error of up to tau_s / velocity_kp).
-          const bool there = math::abs(q - target) <= p_.margin;
+          // arrive_band of it (a motor leaving a stop lags its ramp; stiction
+          // leaves a static error of up to tau_s / velocity_kp, and the
+          // search moves motors with tau_s up to kt search_pwm_max).
+          const bool there = math::abs(q - target) <= p_.arrive_band;
           arrived_ = there ? arrived_ + 1U : 0U;
           if (arrived_ >= p_.settle_cycles) enter(IdPhase::accelerate);
         } else {
@@ -533,7 +536,7 @@ class Identification {
  private:
   struct Params {
     T ts{}, search_v{}, search_duty{}, stall_v{}, margin{}, inv_window{}, v_cap{}, duty_max{};
-    T kp{}, kd{}, max_err{}, hold_kp{}, hold_kd{}, inv_kt{}, rest_band{};
+    T kp{}, kd{}, max_err{}, hold_kp{}, hold_kd{}, inv_kt{}, rest_band{}, arrive_band{};
     std::uint32_t guided_cycles = 1, rest_cycles = 1;
     std::uint32_t search_cycles = 1, stall_cycles = 1, accel_cycles = 1, settle_cycles = 0;
     std::uint32_t n = 1, decimation = 1, m = 0;
