@@ -65,9 +65,12 @@ void identify_motor(std::uint8_t motor, double expected_span) {
   EXPECT_EQ(log.size(), n * firmware::kIdRuns + m_inertia);  // the inertia segment follows the runs
   EXPECT_EQ(log.run_size(firmware::kIdInertiaRun), m_inertia);
   EXPECT_EQ(log.run_begin(firmware::kIdInertiaRun), n * firmware::kIdRuns);
-  // The limits found are the plant's stops (as the motor sees them).
+  // The limits found are the plant's stops (as the motor sees them), plus
+  // what the held motor yields at each end under the search's push
+  // (search_pwm_max 0.45: kt 0.45 = 1.35 N m against hold_kp 20 N m/rad,
+  // measured 0.039 rad on the span; 0.01 with the old 0.35).
   const double span = static_cast<double>(log.q_max() - log.q_min());
-  EXPECT_NEAR(span, expected_span, 0.01);
+  EXPECT_NEAR(span, expected_span, 0.045);
   const double usable = span - 2.0 * static_cast<double>(p.identify.margin);
   const double v100 =
       std::min(usable / static_cast<double>(p.identify.window_time), static_cast<double>(p.identify.velocity_cap));

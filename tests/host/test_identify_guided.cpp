@@ -37,7 +37,10 @@ using firmware::Mode;
 // 1 N m into a 2000 N m/rad stop) by well under a milliradian; the person
 // stops where it feels the stop. 5 mrad is a tenth of the 3 deg margin the
 // runs keep from each end.
-constexpr double kWorkspaceTolerance = 0.005;  // rad, |q_min, q_max guided - automatic|
+// rad, |q_min, q_max guided - automatic|: the search's push (search_pwm_max
+// 0.45, 1.35 N m) makes the held motor yield by up to 0.018 rad at an end,
+// which a person's gentler push does not (0.005 with the old 0.35).
+constexpr double kWorkspaceTolerance = 0.02;
 // The person pushes with at most grip_stiffness * slack (1 N m) at 0.3
 // rad/s; the stall search meets the stop at 1 rad/s. Bound on the stop
 // torque the motor feels while the person moves it.
