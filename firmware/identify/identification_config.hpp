@@ -17,8 +17,10 @@ inline constexpr std::size_t kIdRuns = 8;                // friction runs (veloc
 inline constexpr std::size_t kIdInertiaRun = kIdRuns;    // index of the inertia segment in the log
 inline constexpr std::size_t kIdLogRuns = kIdRuns + 1U;  // runs in the log, the inertia segment included
 inline constexpr std::size_t kIdMaxSamplesPerRun = kIdLogCapacity / kIdRuns;
-/// The levels are 1..4 quarters of the 100 % level (kIdRuns / 2 levels): the lowest is this fraction of it.
-inline constexpr float kIdLowestLevel = 1.0F / static_cast<float>(kIdRuns / 2U);
+inline constexpr std::size_t kIdLevels = kIdRuns / 2U;  // velocity levels (each run both ways)
+static_assert(kIdLevels * 2U == kIdRuns, "runs come in pairs (negative, positive) per level");
+/// The levels are 1..4 quarters of the 100 % level: the lowest is this fraction of it.
+inline constexpr float kIdLowestLevel = 1.0F / static_cast<float>(kIdLevels);
 
 struct IdentificationConfig {
   // Limit search (in place of the person pushing the motor to its stops).
