@@ -14,7 +14,10 @@
 
 namespace phalanx::sim {
 
-[[nodiscard]] inline control::FingerControllerConfig thumb_controller_defaults() {
+/// The actuator entries (kt, duty limit, computation delay) are those of
+/// `plant`'s drive, as a finger's set is made for its board.
+[[nodiscard]] inline control::FingerControllerConfig thumb_controller_defaults(
+    const PlantParams& plant = default_plant_params()) {
   control::FingerControllerConfig cfg;
   // Table 2.5 (the thesis's routine, I fixed at 2e-3 kg m^2).
   cfg.friction[1].b = 0.3900F;
@@ -22,11 +25,11 @@ namespace phalanx::sim {
   cfg.friction[2].b = 0.4243F;
   cfg.friction[2].c = 0.5344F;
   // Motor 1 was not identified in the thesis: the plant's nominal values.
-  const PlantParams plant = default_plant_params();
   cfg.friction[0].b = static_cast<float>(plant.friction.motor1.b);
   cfg.friction[0].c = static_cast<float>(plant.friction.motor1.c);
   cfg.actuator.kt = static_cast<float>(plant.actuator.kt);
   cfg.actuator.pwm_max = static_cast<float>(plant.actuator.pwm_max);
+  cfg.actuator.delay_periods = plant.drive.delay ? static_cast<float>(plant.drive.delay_periods) : 0.0F;
   return cfg;
 }
 

@@ -65,7 +65,7 @@ struct AdmittanceConfig {
   float stiffness_dist = 5.0F;    // N m/rad
   float torque_cutoff = 50.0F;    // rad/s, low-pass on the measured torque (the most it may be)
   float damping = 0.7F;           // N m s/rad, virtual damping: cut-off min(k / damping, torque_cutoff)
-  float sample_period = 1.0e-3F;  // s
+  float sample_period = 1.0e-3F;  // s; not a parameter in a finger: the finger's sample_period is given at configure
   float max_deflection = 0.35F;   // rad
 
   template <class Self, class V>
@@ -76,9 +76,8 @@ struct AdmittanceConfig {
     v(ParamMeta{"stiffness_dist", "N m/rad", 0.05F, 1000.0F, "virtual stiffness, distal joints"}, self.stiffness_dist);
     v(ParamMeta{"torque_cutoff", "rad/s", 0.1F, 1.0e4F, "cut-off of the low-pass on the measured joint torque"},
       self.torque_cutoff);
-    v(ParamMeta{"sample_period", "s", 1.0e-5F, 0.1F, "period of update()"}, self.sample_period);
     v(ParamMeta{"max_deflection", "rad", 0.0F, 1.0F, "largest reference deflection per joint"}, self.max_deflection);
-    // Last in the group: the sub-indices before it stay those of schema 4.
+    // (Schema 6: sample_period is no longer in the set, it was the finger's own.)
     v(ParamMeta{"damping", "N m s/rad", 0.0F, 100.0F, "virtual damping per joint (0: the cut-off is torque_cutoff)"},
       self.damping);
   }

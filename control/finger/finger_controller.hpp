@@ -30,7 +30,6 @@ class FingerController {
     if (const auto v = check_representable<T>(cfg_in); !v.ok()) return v;  // every derived constant fits T
     FingerControllerConfig cfg = cfg_in;
     cfg.admittance.sample_period = cfg.sample_period;
-    cfg.torque_observer.observer.sample_period = cfg.sample_period;
 
     FingerController next;  // configure a copy: all or nothing
     next.kind_ = cfg.kind;
@@ -48,7 +47,9 @@ class FingerController {
       FrictionCompensatorConfig fc = cfg.friction[uj];
       fc.enabled = true;  // always evaluated (telemetry, the §5.2 study); applied when cfg says so
       if (const auto v = next.friction_[uj].configure(fc); !v.ok()) return v;
-      DisturbanceObserverConfig tdob = cfg.torque_observer.observer;
+      DisturbanceObserverConfig tdob;
+      tdob.cutoff = cfg.torque_observer.observer.cutoff;
+      tdob.sample_period = cfg.sample_period;
       tdob.nominal = j == 0 ? cfg.frs_distal.nominal_inertia_1
                             : (j == 1 ? cfg.frs_base.nominal_inertia_2 : cfg.frs_base.nominal_inertia_3);
       if (const auto v = next.torque_dob_[uj].configure(tdob); !v.ok()) return v;

@@ -73,9 +73,22 @@ struct FrsDistalConfig {
 /// A torque-level DOB per motor (eq 3.1-3.4). Not part of the thesis's final
 /// controller; kept for the §5.2 comparison, where its output is fed back in
 /// place of the friction model's.
+/// The torque DOBs' one parameter. Their nominal inertia (each motor's) and
+/// sample period (the finger's) are given by the finger at configure time,
+/// so they are not in the set.
+struct TorqueObserverFilterConfig {
+  float cutoff = 200.0F;  // g, rad/s
+
+  template <class Self, class V>
+  static constexpr void visit_params(Self& self, V& v) {
+    v(ParamMeta{"cutoff", "rad/s", 0.1F, 1.0e4F, "observer cut-off g of Q = g/(s+g)"}, self.cutoff);
+  }
+  [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
+};
+
 struct TorqueObserverConfig {
   bool feedback = false;  // add the estimate to the motor torque
-  DisturbanceObserverConfig observer;
+  TorqueObserverFilterConfig observer;
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {

@@ -704,9 +704,11 @@ class FingerObjectDictionary final : public ObjectAccess {
       return;
     }
     text_size_ = 0;
-    const ParamEntry* e = Objects::find_by_field(r.group, r.field);
-    if (e != nullptr) {
-      append(Objects::name(*e));
+    // (name_or_empty: GCC 12's -Wnull-dereference sees a null path through
+    // find_by_field's loop once a field name is unique.)
+    const std::string_view full = Objects::name_or_empty(Objects::find_by_field(r.group, r.field));
+    if (!full.empty()) {
+      append(full);
     } else {
       if (!r.group.empty()) {
         append(r.group);

@@ -329,6 +329,11 @@ class ParameterObjects {
   [[nodiscard]] static constexpr std::string_view name(const ParamEntry& e) {
     return {kTables.chars.data() + e.name_begin, e.name_size};
   }
+  /// name(*e), or empty for nullptr.
+  [[nodiscard]] static constexpr std::string_view name_or_empty(const ParamEntry* e) {
+    if (e == nullptr) return {};
+    return {kTables.chars.data() + e->name_begin, e->name_size};
+  }
   /// "controller.limits"
   [[nodiscard]] static constexpr std::string_view group_name(const ParamEntry& e) {
     return {kTables.chars.data() + e.name_begin, e.group_size};

@@ -122,6 +122,9 @@ RunTrace run_typed(const RunSpec& spec, const sim::PlantParams& plant_params,
 }  // namespace
 
 control::FingerControllerConfig thumb_controller_defaults() { return sim::thumb_controller_defaults(); }
+control::FingerControllerConfig thumb_controller_defaults(const sim::PlantParams& plant) {
+  return sim::thumb_controller_defaults(plant);
+}
 
 control::FingerControllerConfig controller_for(const RunSpec& spec, const control::FingerControllerConfig& base) {
   control::BandwidthTuning tuning;

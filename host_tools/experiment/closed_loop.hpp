@@ -23,6 +23,8 @@ struct ClosedLoopSetup {
 /// nominal values), nominal inertia 2e-3 kg m^2, duty limits from the plant.
 /// = sim::thumb_controller_defaults() (board/sim/thumb_controller_defaults.hpp).
 [[nodiscard]] control::FingerControllerConfig thumb_controller_defaults();
+/// The same, its actuator entries (kt, duty limit, delay) from `plant`'s drive.
+[[nodiscard]] control::FingerControllerConfig thumb_controller_defaults(const sim::PlantParams& plant);
 
 /// The controller parameter set a run uses: `base` tuned to the run's
 /// bandwidth (control/finger/bandwidth_tuning.hpp), PD or FRS, FC on or off,

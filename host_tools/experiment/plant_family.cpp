@@ -182,6 +182,7 @@ control::FingerControllerConfig controller_for_truth(const control::FingerContro
   cfg.frs_base.nominal_inertia_3 = static_cast<float>(plant.inertia.rotor3);
   cfg.actuator.kt = static_cast<float>(plant.actuator.kt);
   cfg.actuator.pwm_max = static_cast<float>(plant.actuator.pwm_max);
+  cfg.actuator.delay_periods = plant.drive.delay ? static_cast<float>(plant.drive.delay_periods) : 0.0F;
   return cfg;
 }
 

@@ -105,7 +105,7 @@ int run_experiment_command(const ExperimentArgs& a) {
     }
   }
   opt.plant = sim::params_to_json(plant);
-  phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults();
+  phalanx::control::FingerControllerConfig base = ex::thumb_controller_defaults(plant);  // matched to its drive
   if (!a.controller.empty()) {
     const sim::ParamLoadResult r = sim::load_param_file(a.controller, base);
     if (!r.ok()) {

@@ -204,14 +204,15 @@ elseif(CASE STREQUAL "monitor_decode")
   run(2 decode ${WORK}/broken.log)
   expect_in("${err}" "broken.log:2:")
 elseif(CASE STREQUAL "faults")
-  # A frame lost on the bus in the middle of the block download (seed 17,
-  # deterministic; seed 11 hit the CRC read after the commit once the image grew in schema 4): exit 1,
+  # A frame lost on the bus in the middle of the block download (seed 31,
+  # deterministic; the seed moves when the image's size does: 17 served until
+  # schema 6, where it hits the readback after the commit): exit 1,
   # the report says the old set is in place; a retry
   # without faults succeeds.
   read_thumb()
   edit(${WORK}/params/thumb.toml "heartbeat_timeout" "heartbeat_timeout = { value = 0.06, unit = \"s\" }"
        ${WORK}/thumb.toml)
-  run(1 params write --store ${WORK}/thumb.toml --finger thumb --sim-faults drop=0.01,seed=17 ${state})
+  run(1 params write --store ${WORK}/thumb.toml --finger thumb --sim-faults drop=0.01,seed=31 ${state})
   expect_in("${out}" "FAILED")
   expect_in("${out}" "the finger holds the old set")
   run(2 params write ${WORK}/thumb.toml --sim-faults drop=2 ${state})
