@@ -175,7 +175,8 @@ TEST_F(Dictionary, CommitRefusedWithTheReasonAndNothingChanges) {
   EXPECT_EQ(download(*od_, 0x2100, 1, Bytes{1}), SdoAbort::cannot_store);
   EXPECT_EQ(u32(0x2100, 2), 6U);  // ParamError::invalid
   EXPECT_EQ(upload_string(*od_, 0x2100, 3),
-            "sample_period: controller.sample_period must equal 1 / loop.rate_hz");  // a cross-field rule
+            // a cross-field rule; the field is unique in schema 6, so it is named in full
+            "controller.sample_period: controller.sample_period must equal 1 / loop.rate_hz");
   EXPECT_EQ(u32(0x2100, 4), committed);
   EXPECT_EQ(u32(0x2100, 5), 0U);
   sim_.run(3);

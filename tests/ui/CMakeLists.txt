@@ -54,3 +54,6 @@ add_test(NAME ui.browser
 set_tests_properties(ui.browser PROPERTIES LABELS ui TIMEOUT 180 SKIP_RETURN_CODE 77)
 # Both pace a simulated hand to the wall clock and measure latencies: one at a time.
 set_tests_properties(ui.security ui.browser PROPERTIES RESOURCE_LOCK ui_realtime)
+# The browser test alone: it failed once in 3 runs here while vm.boot and two
+# builds shared the 2 cores (load ~7), and passed alone (37 s).
+set_tests_properties(ui.browser PROPERTIES RUN_SERIAL TRUE)
