@@ -436,7 +436,8 @@ TEST(UiSession, BusThatGoesAwayIsReportedOnceAndClears) {
     for (const auto& e : errors) went += e.find("the bus went away") != std::string::npos ? 1U : 0U;
     EXPECT_EQ(went, 1U) << "said once, not every pass";
   }
-  for (const auto& f : nlohmann::json::parse(session.overview())["fingers"]) EXPECT_EQ(f["drive"], "idle");
+  const nlohmann::json overview = nlohmann::json::parse(session.overview());  // alive for the loop
+  for (const auto& f : overview["fingers"]) EXPECT_EQ(f["drive"], "idle");
   bus.failing.store(false);
   ASSERT_TRUE(eventually([&] { return bus_error().empty(); }));
   {
