@@ -27,6 +27,7 @@
 #include "host_tools/canlog/candump_log.hpp"
 #include "host_tools/phalanx/can_commands.hpp"
 #include "host_tools/phalanx/can_context.hpp"
+#include "host_tools/phalanx/param_option.hpp"
 
 namespace phalanx::cli {
 
@@ -48,33 +49,6 @@ struct BridgeArgs {
   bool list_params = false;
 };
 
-/// --param NAME=VALUE onto the bridge parameters; unknown names and bad values refused.
-void apply_param(bridge::BridgeParams& p, const std::string& item) {
-  const std::size_t eq = item.find('=');
-  if (eq == std::string::npos) throw BadInput("--param " + item + ": NAME=VALUE");
-  const std::string name = item.substr(0, eq);
-  const std::string text = item.substr(eq + 1);
-  float value = 0.0F;
-  try {
-    std::size_t used = 0;
-    value = std::stof(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
-  } catch (const std::exception&) {
-    throw BadInput("--param " + name + ": '" + text + "' is not a number");
-  }
-  bool found = false;
-  std::string known;
-  auto visit = [&](const control::ParamMeta& m, float& field) {
-    known += (known.empty() ? "" : ", ") + std::string(m.name);
-    if (m.name == name) {
-      field = value;
-      found = true;
-    }
-  };
-  bridge::BridgeParams::visit_params(p, visit);
-  if (!found) throw BadInput("--param " + name + ": no such bridge parameter (" + known + ")");
-}
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -94,7 +68,7 @@ int run_bridge(BridgeArgs a) {
   o.hand_name = a.name;
   o.domain = a.domain;
   o.urdf = a.urdf;
-  for (const std::string& item : a.params) apply_param(o.params, item);
+  for (const std::string& item : a.params) apply_param_option(o.params, item, "bridge");
   if (a.list_params) {
     auto print = [](const control::ParamMeta& m, const float& v) {
       std::printf("%-18s %8.4f %-3s [%g, %g]  %s\n", std::string(m.name).c_str(), static_cast<double>(v),

@@ -12,6 +12,7 @@
 
 #include "host_tools/phalanx/can_commands.hpp"
 #include "host_tools/phalanx/can_context.hpp"
+#include "host_tools/phalanx/param_option.hpp"
 #include "host_tools/ui/hand_session.hpp"
 #include "host_tools/ui/ui_params.hpp"
 #include "host_tools/ui/ui_security.hpp"
@@ -35,35 +36,9 @@ struct UiArgs {
   bool list_params = false;
 };
 
-void apply_param(ui::UiParams& p, const std::string& item) {
-  const std::size_t eq = item.find('=');
-  if (eq == std::string::npos) throw BadInput("--param " + item + ": NAME=VALUE");
-  const std::string name = item.substr(0, eq);
-  const std::string text = item.substr(eq + 1);
-  float value = 0.0F;
-  try {
-    std::size_t used = 0;
-    value = std::stof(text, &used);
-    if (used != text.size()) throw std::invalid_argument(text);
-  } catch (const std::exception&) {
-    throw BadInput("--param " + name + ": '" + text + "' is not a number");
-  }
-  bool found = false;
-  std::string known;
-  auto visit = [&](const control::ParamMeta& m, float& field) {
-    known += (known.empty() ? "" : ", ") + std::string(m.name);
-    if (m.name == name) {
-      field = value;
-      found = true;
-    }
-  };
-  ui::UiParams::visit_params(p, visit);
-  if (!found) throw BadInput("--param " + name + ": no such ui parameter (" + known + ")");
-}
-
 int run_ui(UiArgs a) {
   ui::UiParams p;
-  for (const std::string& item : a.params) apply_param(p, item);
+  for (const std::string& item : a.params) apply_param_option(p, item, "ui");
   if (a.list_params) {
     auto print = [](const control::ParamMeta& m, const float& v) {
       std::printf("%-20s %10.4f %-2s [%g, %g]  %s\n", std::string(m.name).c_str(), static_cast<double>(v),
