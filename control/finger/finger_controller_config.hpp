@@ -70,9 +70,6 @@ struct FrsDistalConfig {
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };
 
-/// A torque-level DOB per motor (eq 3.1-3.4). Not part of the thesis's final
-/// controller; kept for the §5.2 comparison, where its output is fed back in
-/// place of the friction model's.
 /// The torque DOBs' one parameter. Their nominal inertia (each motor's) and
 /// sample period (the finger's) are given by the finger at configure time,
 /// so they are not in the set.
@@ -86,6 +83,9 @@ struct TorqueObserverFilterConfig {
   [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
 };
 
+/// A torque-level DOB per motor (eq 3.1-3.4). Not part of the thesis's final
+/// controller; kept for the §5.2 comparison, where its output is fed back in
+/// place of the friction model's.
 struct TorqueObserverConfig {
   bool feedback = false;  // add the estimate to the motor torque
   TorqueObserverFilterConfig observer;

@@ -44,9 +44,9 @@ struct VirtualPlantConfig {
   // quantisation residue alone (e const: u falls by (1 - a) k e per period),
   // at a rate set by where the encoder and the scalar's grid happen to round
   // -- in Q15.16 twice the float rate on the default thumb -- and a later move
-  // starts from that wound-up torque. 0: off.
-  float position_deadband =
-      4.8e-5F;  // 2 counts of the default 2^18 encoder: f sums two quantised motors, plus the Q15.16 grid
+  // starts from that wound-up torque. 0: off. Default: 2 counts of the
+  // default 2^18 encoder (f sums two quantised motors), plus the Q15.16 grid.
+  float position_deadband = 4.8e-5F;
 
   template <class Self, class V>
   static constexpr void visit_params(Self& self, V& v) {
