@@ -34,7 +34,9 @@ set_tests_properties(bridge.two_hosts bridge.two_hosts_loopback bridge.loss brid
   LABELS bridge TIMEOUT 90 RESOURCE_LOCK bridge_dds)
 # Loss: 1000 of 1000 commands on the bus in order since the stations' writers
 # block up to 1 s instead of 100 ms at a full history (topics.hpp,
-# kStationMaxBlocking; with 100 ms 13 of 1000 were dropped by dds_write).
+# kStationMaxBlocking; with 100 ms 13 of 1000 were dropped by dds_write) and
+# the station's writer history holds the whole run (loss.sh: one command of
+# 1000 was still dropped on CI's loaded machine with the 30 kB default).
 set_tests_properties(bridge.measure PROPERTIES LABELS "bridge;measure" TIMEOUT 60 RESOURCE_LOCK bridge_dds)
 
 # Benchmarks (label "benchmark", as tests/bench): the cost per finger sample

@@ -18,7 +18,16 @@ here=$(dirname "$0")
 trap cleanup_hosts EXIT
 rm -rf "$out" && mkdir -p "$out"
 lossy="<Internal><Test><XmitLossiness>200</XmitLossiness></Test></Internal>"
-setup_hosts "${4:-}" "$lossy" "$lossy"
+# The station's side also holds the whole run's commands (1000 x ~250 B) in
+# its writer history: the default high-water mark starts at 30 kB (~120
+# commands), and under 20 % loss on a loaded machine (CI, ctest -j2) the acks
+# of one stretch once took longer than the 1 s a write may block, so
+# dds_write gave up on one command (stop 17's CI). What is measured here is
+# the transport's reliability under loss, not the writer's flow control
+# while it starves for CPU; a station on a lossy link is configured the same
+# way (README, "DDS bridge").
+station="<Internal><Watermarks><WhcHighInit>500 kB</WhcHighInit><WhcAdaptive>false</WhcAdaptive></Watermarks><Test><XmitLossiness>200</XmitLossiness></Test></Internal>"
+setup_hosts "${4:-}" "$lossy" "$station"
 domain=63  # its own (other DDS tests run in parallel)
 
 CYCLONEDDS_URI=$URI_A "${RUN_A[@]}" "$phalanx" bridge --bus sim --domain $domain --sim-state none --name lossy \
