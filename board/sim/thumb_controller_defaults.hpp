@@ -14,6 +14,13 @@
 
 namespace phalanx::sim {
 
+/// The controller's input delay for `plant`'s drive: whole control periods
+/// (the observers pair an increment with u[k-1] or u[k-2]), the drive's
+/// delay rounded to the nearer one (a half period counts as one).
+[[nodiscard]] inline float controller_delay_periods(const PlantParams& plant) {
+  return plant.drive.delay && 0.5 <= plant.drive.delay_periods ? 1.0F : 0.0F;
+}
+
 /// The actuator entries (kt, duty limit, computation delay) are those of
 /// `plant`'s drive, as a finger's set is made for its board.
 [[nodiscard]] inline control::FingerControllerConfig thumb_controller_defaults(
@@ -29,7 +36,7 @@ namespace phalanx::sim {
   cfg.friction[0].c = static_cast<float>(plant.friction.motor1.c);
   cfg.actuator.kt = static_cast<float>(plant.actuator.kt);
   cfg.actuator.pwm_max = static_cast<float>(plant.actuator.pwm_max);
-  cfg.actuator.delay_periods = plant.drive.delay ? static_cast<float>(plant.drive.delay_periods) : 0.0F;
+  cfg.actuator.delay_periods = controller_delay_periods(plant);
   return cfg;
 }
 

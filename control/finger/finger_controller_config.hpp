@@ -39,7 +39,13 @@ struct ActuatorConfig {
                 "periods from a sample to its duty taking effect (0 or 1), for the observers"},
       self.delay_periods);
   }
-  [[nodiscard]] Validation validate() const { return validate_ranges(*this); }
+  [[nodiscard]] Validation validate() const {
+    if (const auto v = validate_ranges(*this); !v.ok()) return v;
+    // The observers pair an increment with u[k-1] or u[k-2]: a fraction
+    // would be silently rounded by the controller, so it is refused here.
+    if (delay_periods != 0.0F && delay_periods != 1.0F) return Validation::fail("delay_periods", "not 0 or 1");
+    return Validation::pass();
+  }
 };
 
 /// PD baseline in motor space: one gain pair for the base motors, one for motor 1.

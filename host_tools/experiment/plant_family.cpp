@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "board/sim/param_ranges.hpp"
+#include "board/sim/thumb_controller_defaults.hpp"
 
 namespace phalanx::experiment {
 namespace {
@@ -182,7 +183,7 @@ control::FingerControllerConfig controller_for_truth(const control::FingerContro
   cfg.frs_base.nominal_inertia_3 = static_cast<float>(plant.inertia.rotor3);
   cfg.actuator.kt = static_cast<float>(plant.actuator.kt);
   cfg.actuator.pwm_max = static_cast<float>(plant.actuator.pwm_max);
-  cfg.actuator.delay_periods = plant.drive.delay ? static_cast<float>(plant.drive.delay_periods) : 0.0F;
+  cfg.actuator.delay_periods = sim::controller_delay_periods(plant);
   return cfg;
 }
 

@@ -168,6 +168,22 @@ TYPED_TEST(Finger, RefusedConfigurationChangesNothing) {
   for (int j = 0; j < 3; ++j) EXPECT_EQ(D(before.pwm(j)), D(after.pwm(j))) << j;
 }
 
+TYPED_TEST(Finger, AFractionalInputDelayIsRefused) {
+  // The observers pair an increment with u[k-1] or u[k-2]: 0.4 would be
+  // rounded silently, so it is refused by name; 0 and 1 are taken.
+  FingerController<TypeParam> c;
+  FingerControllerConfig cfg = pd_config();
+  for (const float ok : {0.0F, 1.0F}) {
+    cfg.actuator.delay_periods = ok;
+    EXPECT_TRUE(c.configure(cfg).ok()) << ok;
+  }
+  cfg.actuator.delay_periods = 0.4F;
+  const Validation v = c.configure(cfg);
+  EXPECT_FALSE(v.ok());
+  EXPECT_EQ(v.field, "delay_periods");
+  EXPECT_EQ(v.reason, "not 0 or 1");
+}
+
 TYPED_TEST(Finger, FrsHoldsStillAtRestWithZeroOutput) {
   using T = TypeParam;
   FingerControllerConfig cfg = tune_for_bandwidth(FingerControllerConfig{}, soft());
