@@ -3,6 +3,8 @@
 
 #include <civetweb.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -29,8 +31,9 @@ constexpr std::size_t kReadChunk = 4096;
 constexpr int kWsOpcodeMask = 0x0F;
 constexpr double kMsPerS = 1e3;
 
-UiServer* self_of(const mg_connection* conn) { return static_cast<UiServer*>(mg_get_request_info(conn)->user_data); }
+UiServer* self_of(const mg_connection* conn) { return static_cast<UiServer*>(mg_get_user_data(mg_get_context(conn))); }
 
+extern "C" int ui_begin_request(mg_connection* conn) { return self_of(conn)->on_begin_request(conn); }
 extern "C" int ui_http_handler(mg_connection* conn, void* /*cbdata*/) { return self_of(conn)->on_http(conn); }
 extern "C" int ui_ws_connect(const mg_connection* conn, void* /*cbdata*/) { return self_of(conn)->on_ws_connect(conn); }
 extern "C" void ui_ws_ready(mg_connection* conn, void* /*cbdata*/) { self_of(conn)->on_ws_ready(conn); }
@@ -48,6 +51,15 @@ std::string header(const mg_connection* conn, const char* name) {
   return v != nullptr ? std::string(v) : std::string();
 }
 
+/// Whether an Upgrade header asks for a WebSocket ("websocket", any case,
+/// possibly among other protocols).
+bool names_websocket(const std::string& upgrade) {
+  std::string lower(upgrade);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return lower.find("websocket") != std::string::npos;
+}
+
 std::string query(const mg_connection* conn) {
   const char* q = mg_get_request_info(conn)->query_string;
   return q != nullptr ? std::string(q) : std::string();
@@ -60,6 +72,7 @@ UiServer::UiServer(HandSession& session, const UiParams& p, const ServerOptions&
   mg_init_library(0);
   mg_callbacks cb{};
   cb.log_message = ui_log_message;
+  cb.begin_request = ui_begin_request;
   const std::string listen =
       (o.listen.find(':') != std::string::npos ? "[" + o.listen + "]" : o.listen) + ":" + std::to_string(o.port);
   const std::string threads = std::to_string(o.threads);
@@ -125,6 +138,22 @@ int UiServer::reply(mg_connection* conn, int status, const std::string& type, co
             status, text, type.c_str(), body.size(), ws.c_str());
   mg_write(conn, body.data(), body.size());
   return status;
+}
+
+int UiServer::on_begin_request(mg_connection* conn) {
+  // Only WebSocket upgrades are gated here: civetweb would otherwise call the
+  // connect handler, whose refusal closes the socket without an answer. A
+  // browser (and a test) then sees a dead connection, not a refusal. Plain
+  // HTTP passes on to on_http, which has the same gate.
+  const mg_request_info* ri = mg_get_request_info(conn);
+  const std::string path = ri->local_uri != nullptr ? ri->local_uri : "";
+  if (path != "/ws" && !names_websocket(header(conn, "Upgrade"))) return 0;  // civetweb goes on
+  const std::string e = gate_error(conn);
+  if (e.empty()) return 0;
+  std::fprintf(stderr, "phalanx ui: refused a WebSocket upgrade of %s (403 before the handshake): %s\n", path.c_str(),
+               e.c_str());
+  return reply(conn, kHttpForbidden, "application/json",
+               nlohmann::json{{"ok", false}, {"error", "WebSocket refused: " + e}}.dump());
 }
 
 int UiServer::on_http(mg_connection* conn) {
@@ -205,9 +234,11 @@ int UiServer::on_http(mg_connection* conn) {
 }
 
 int UiServer::on_ws_connect(const mg_connection* conn) {
+  // The second line: on_begin_request has answered a refused upgrade with
+  // 403 already, so this only fires if that gate were bypassed.
   if (const std::string e = gate_error(conn); !e.empty()) {
-    std::fprintf(stderr, "phalanx ui: refused a WebSocket: %s\n", e.c_str());
-    return 1;  // civetweb answers the upgrade with an error and closes
+    std::fprintf(stderr, "phalanx ui: refused a WebSocket in the connect handler: %s\n", e.c_str());
+    return 1;  // civetweb closes the connection without an answer
   }
   Client c;
   c.id = next_id_.fetch_add(1);

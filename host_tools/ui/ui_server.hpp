@@ -5,7 +5,8 @@
 // WebSocket per page: telemetry batches and the overview out, commands in.
 //
 // Every request passes the gate (ui_security.hpp) first: a Host that is not
-// this server or a foreign Origin gets 403 (a WebSocket upgrade too); a body
+// this server or a foreign Origin gets 403 (a WebSocket upgrade too, with the
+// reason, before any handshake: civetweb's begin_request); a body
 // above request_limit gets 413 before it is read (a WebSocket message above
 // it closes that connection); a POST without Content-Length gets 411.
 // Commands that write need the token (HTTP: X-Phalanx-Token header or
@@ -47,6 +48,9 @@ class UiServer {
   void broadcast_log(const std::string& level, const std::string& text);
 
   // civetweb's callbacks (C linkage trampolines call these).
+  /// Before civetweb routes a request: a WebSocket upgrade that fails the
+  /// gate gets 403 with the reason here, before any handshake (0: go on).
+  int on_begin_request(mg_connection* conn);
   int on_http(mg_connection* conn);
   int on_ws_connect(const mg_connection* conn);
   void on_ws_ready(mg_connection* conn);

@@ -1,6 +1,7 @@
 // Security tests of `phalanx ui` (issue 13), with node's own http/net (no
 // browser): a write without the token gets 403 and changes nothing; a
-// foreign Host or Origin is refused (also a WebSocket upgrade); a 10 MB
+// foreign Host or Origin is refused (a WebSocket upgrade with a 403 before
+// the handshake); a 10 MB
 // request is refused (413) and the server carries on; a WebSocket message
 // above the limit closes that connection only; malformed messages get a
 // clear error. Usage: node security.mjs PHALANX OUT_DIR
@@ -35,21 +36,34 @@ function request(port, { method = 'GET', path = '/', headers = {}, body = null }
 }
 
 function wsUpgrade(port, { origin, token, host } = {}) {
+  // Resolves with the status and, for a refusal, the whole body (by its Content-Length).
   return new Promise((resolve) => {
     const s = net.connect(port, '127.0.0.1');
-    let data = '';
+    let data = Buffer.alloc(0);
+    let done = false;
+    const result = () => {
+      const text = data.toString('latin1');
+      const end = text.indexOf('\r\n\r\n');
+      const head = end < 0 ? text : text.slice(0, end);
+      return { status: Number((head.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), head,
+        body: end < 0 ? '' : data.subarray(end + 4).toString('utf8'), socket: s };
+    };
+    const finish = (r) => { if (!done) { done = true; resolve(r); } };
     s.on('connect', () => {
       s.write('GET /ws' + (token ? '?token=' + token : '') + ' HTTP/1.1\r\nHost: ' + (host || '127.0.0.1:' + port) +
         '\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n' +
         'Sec-WebSocket-Version: 13\r\n' + (origin ? 'Origin: ' + origin + '\r\n' : '') + '\r\n');
     });
     s.on('data', (d) => {
-      data += d.toString('latin1');
-      if (data.includes('\r\n\r\n')) resolve({ status: Number((data.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), socket: s });
+      if (done) return;
+      data = Buffer.concat([data, d]);
+      const r = result();
+      const len = Number((r.head.match(/\r\nContent-Length: *(\d+)/i) || [])[1] || 0);
+      if (r.head.length < data.length && (r.status === 101 || Buffer.byteLength(r.body) >= len)) finish(r);
     });
-    s.on('error', () => resolve({ status: 0, socket: s }));
-    s.on('close', () => resolve({ status: Number((data.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), socket: s }));
-    s.setTimeout(5000, () => { s.destroy(); resolve({ status: -1, socket: s }); });
+    s.on('error', () => finish(result()));
+    s.on('close', () => finish(result()));
+    s.setTimeout(5000, () => { s.destroy(); finish({ status: -1, head: '', body: '', socket: s }); });
   });
 }
 
@@ -101,9 +115,32 @@ try {
   check(rebind.status === 403, 'a foreign Host (DNS rebinding) gets 403', failures);
   const foreignPost = await post(port, { cmd: 'stop' }, { 'X-Phalanx-Token': token, Origin: 'http://evil.example' });
   check(foreignPost.status === 403, 'a write from a foreign Origin gets 403 even with the token', failures);
+  // A WebSocket from a foreign page: an HTTP 403 with the reason, before any
+  // handshake (no 101, no frames), logged once; a command sent on that socket
+  // regardless (with the token, even) does nothing, and the server closes it.
+  const refusalsBefore = (ui.log().match(/refused a WebSocket/g) || []).length;
   const wsForeign = await wsUpgrade(port, { origin: 'http://evil.example', token });
-  check(wsForeign.status !== 101, 'a WebSocket from a foreign Origin is refused (status ' + wsForeign.status + ')', failures);
+  let foreignClosed = false;
+  wsForeign.socket.on('close', () => { foreignClosed = true; });
+  wsForeign.socket.on('error', () => {});
+  let foreignReason = '';
+  try { foreignReason = JSON.parse(wsForeign.body).error || ''; } catch (e) { foreignReason = 'not JSON: ' + wsForeign.body; }
+  check(wsForeign.status === 403 && foreignReason.includes("Origin 'http://evil.example' is not this server's page"),
+    'a WebSocket from a foreign Origin gets 403 before the handshake (status ' + wsForeign.status + ': ' + foreignReason + ')', failures);
+  check(!/\r\nSec-WebSocket-Accept:/i.test(wsForeign.head), 'the refusal carries no WebSocket handshake', failures);
+  if (!wsForeign.socket.destroyed) wsForeign.socket.write(wsFrame(JSON.stringify({ cmd: 'jog', finger: 'thumb', target_deg: [20, 0, 30], id: 1 })));
+  await new Promise((r) => setTimeout(r, 700));
+  const ovForeign = JSON.parse((await request(port, { path: '/api/overview' })).body);
+  check(ovForeign.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle'), 'a jog sent on the refused socket moves nothing: every finger idle', failures);
+  check(foreignClosed || wsForeign.socket.destroyed, 'the server closed the refused socket', failures);
   wsForeign.socket.destroy();
+  const wsRebind = await wsUpgrade(port, { host: 'evil.example:' + port, token });
+  check(wsRebind.status === 403 && wsRebind.body.includes('DNS rebinding'), 'a WebSocket under a foreign Host gets 403 (' + wsRebind.status + ': ' + wsRebind.body + ')', failures);
+  wsRebind.socket.destroy();
+  const refusalLines = ui.log().split('\n').filter((l) => /refused a WebSocket/.test(l)).slice(refusalsBefore);
+  check(refusalLines.length === 2 && /403 before the handshake\): Origin 'http:\/\/evil\.example'/.test(refusalLines[0]) &&
+    /403 before the handshake\): Host 'evil\.example:/.test(refusalLines[1]),
+    'each refusal is logged once with its reason: ' + JSON.stringify(refusalLines), failures);
   const wsOwn = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
   check(wsOwn.status === 101, 'a WebSocket from the page\'s own Origin is accepted (101)', failures);
 
