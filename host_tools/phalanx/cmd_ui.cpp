@@ -3,6 +3,8 @@
 // civetweb's (host_tools/ui/ui_server.hpp). Binds 127.0.0.1 unless
 // --listen says otherwise; prints the URL with this run's token; runs
 // until Ctrl-C (or --duration), then idles every finger it drove.
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -25,6 +27,21 @@ namespace {
 std::atomic<bool> g_ui_stop{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
 extern "C" void on_ui_stop_signal(int /*signal*/) { g_ui_stop.store(true); }
+
+/// civetweb 1.15 reads a whole WebSocket frame into one malloc'd buffer before
+/// the data handler can refuse it (no option or hook sees the length first),
+/// so a client may make each worker thread allocate a frame of up to 2 GB.
+/// glibc then raises its mmap threshold to the freed size (up to 32 MB) and
+/// keeps later frames in each thread's arena: measured +10 MB of RSS kept per
+/// 10 MB frame, 12 -> 178 MB after 20 of them. Held at glibc's starting value
+/// (128 KiB) the threshold stops adapting: a large frame is mapped and given
+/// back when it is freed.
+void keep_large_buffers_unmapped() {
+  constexpr int kMmapThreshold = 128 * 1024;
+  if (mallopt(M_MMAP_THRESHOLD, kMmapThreshold) != 1) {
+    std::fprintf(stderr, "phalanx ui: mallopt(M_MMAP_THRESHOLD) failed: large WebSocket frames may stay resident\n");
+  }
+}
 
 struct UiArgs {
   CanOptions can;
@@ -51,6 +68,7 @@ int run_ui(UiArgs a) {
   if (const control::Validation v = p.validate(); !v.ok()) {
     throw BadInput("--param " + std::string(v.field) + ": " + std::string(v.reason));
   }
+  keep_large_buffers_unmapped();
   a.can.realtime = true;  // the simulated hand at the wall clock's pace: a person watches it
   CanSession s(a.can);
   ui::HandSession session(s.bus(), s.hand(), p);

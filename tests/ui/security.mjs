@@ -2,9 +2,11 @@
 // browser): a write without the token gets 403 and changes nothing; a
 // foreign Host or Origin is refused (a WebSocket upgrade with a 403 before
 // the handshake); a 10 MB
-// request is refused (413) and the server carries on; a WebSocket message
-// above the limit closes that connection only; malformed messages get a
+// request is refused (413) before it is read and the server carries on; a
+// WebSocket message above the limit closes that connection only, and the
+// server's memory comes back (RSS measured); malformed messages get a
 // clear error. Usage: node security.mjs PHALANX OUT_DIR
+import fs from 'node:fs';
 import net from 'node:net';
 import { startUi, check } from './ui_process.mjs';
 
@@ -159,22 +161,62 @@ try {
   const log = ui.log();
   check(log.includes('refused a message') && log.includes('jog refused'), 'the refusals are in the server\'s log too', failures);
 
-  // 10 MB: refused before it is read; the server carries on.
+  // 10 MB. An HTTP body is refused by its Content-Length before it is read
+  // (413). A WebSocket frame cannot be refused early: civetweb 1.15 reads a
+  // whole frame into one malloc'd buffer before the data handler sees its
+  // length (no option, no hook), and the handler then closes that connection.
+  // So the harm is measured: the server's resident memory (VmRSS) before and
+  // after, its peak (VmHWM), that the command in the frame is not applied,
+  // and that the server and the open page carry on meanwhile.
+  const mem = () => {
+    const st = fs.readFileSync('/proc/' + ui.child.pid + '/status', 'utf8');
+    return { rss: Number(st.match(/VmRSS:\s+(\d+)/)[1]), hwm: Number(st.match(/VmHWM:\s+(\d+)/)[1]) };  // kB
+  };
+  const mb = (kb) => (kb / 1024).toFixed(1) + ' MB';
+  const m0 = mem();
   const big = 'x'.repeat(10 * 1024 * 1024);
   const t0 = Date.now();
   const huge = await request(port, { method: 'POST', path: '/api/command', body: big });
-  check(huge.status === 413, 'a 10 MB request gets 413 (in ' + (Date.now() - t0) + ' ms)', failures);
+  const m1 = mem();
+  check(huge.status === 413, 'a 10 MB request gets 413 (in ' + (Date.now() - t0) + ' ms; RSS ' + mb(m0.rss) + ' -> ' +
+    mb(m1.rss) + ', peak ' + mb(m1.hwm) + ')', failures);
+  check(m1.hwm - m0.hwm < 2048, 'the 10 MB body is not buffered: peak RSS grew ' + mb(m1.hwm - m0.hwm), failures);
   const stillOk = await request(port, { path: '/api/overview' });
   check(stillOk.status === 200 && ui.alive(), 'after the 10 MB request the server answers and runs', failures);
-  const wsBig = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
-  let closed = false;
-  wsBig.socket.on('close', () => { closed = true; });
-  wsBig.socket.on('error', () => { closed = true; });
-  wsBig.socket.write(wsFrame('{"cmd":"stop","pad":"' + 'y'.repeat(10 * 1024 * 1024) + '"}'));
-  await new Promise((r) => setTimeout(r, 2000));
-  check(closed, 'a 10 MB WebSocket message closes that connection', failures);
+
+  const FRAMES = 4;  // one after another, each on its own connection (civetweb gives each its own worker)
+  const pageBytes = () => got.length;
+  const frameMs = [];
+  for (let i = 0; i < FRAMES; i++) {
+    const wsBig = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
+    const tf = Date.now();
+    const closed = new Promise((r) => { wsBig.socket.on('close', r); wsBig.socket.on('error', r); });
+    wsBig.socket.write(wsFrame(JSON.stringify({ cmd: 'jog', finger: 'thumb', target_deg: [20, 0, 30], pad: 'y'.repeat(10 * 1024 * 1024) })));
+    const timedOut = await Promise.race([closed.then(() => false), new Promise((r) => setTimeout(() => r(true), 5000))]);
+    frameMs.push(timedOut ? -1 : Date.now() - tf);
+    wsBig.socket.destroy();
+  }
+  check(frameMs.every((t) => t >= 0), FRAMES + ' WebSocket messages of 10 MB each close their connection (after ' + frameMs.join(', ') + ' ms)', failures);
+  const bytesBefore = pageBytes();
+  const tOv = Date.now();
   const ov2 = JSON.parse((await request(port, { path: '/api/overview' })).body);
-  check(ui.alive() && ov2.fingers.length === 5, 'after it the server still serves the overview of five fingers', failures);
+  const ovMs = Date.now() - tOv;
+  check(ui.alive() && ov2.fingers.length === 5 && ov2.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle') && ovMs < 1000,
+    'after them the server serves the overview in ' + ovMs + ' ms; the jog inside them was not applied (every finger idle)', failures);
+  const wsAfter = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port });
+  check(wsAfter.status === 101, 'a new WebSocket after them is accepted (101)', failures);
+  wsAfter.socket.destroy();
+  await new Promise((r) => setTimeout(r, 500));
+  check(pageBytes() > bytesBefore, 'the page\'s own WebSocket kept streaming (' + (pageBytes() - bytesBefore) + ' bytes in 0.5 s after)', failures);
+  const m2 = mem();
+  const log10 = ui.log().split('\n').filter((l) => /closed a WebSocket: message of 10485/.test(l)).length;
+  check(log10 === FRAMES, 'each is one line in the server\'s log (' + log10 + ')', failures);
+  // Each frame is held whole while it arrives (peak ~ +10 MB); what must not
+  // happen is that each worker keeps its 10 MB after the frame is freed.
+  console.log('memory: RSS ' + mb(m1.rss) + ' before ' + FRAMES + ' WebSocket frames of 10 MB, ' + mb(m2.rss) +
+    ' after (' + mb(m2.rss - m1.rss) + '); peak ' + mb(m2.hwm) + ' (+' + mb(m2.hwm - m1.rss) + ')');
+  check(m2.rss - m1.rss < 8 * 1024, 'the server gives the frames\' memory back: RSS ' + mb(m1.rss) + ' -> ' + mb(m2.rss) +
+    ' after ' + FRAMES + ' x 10 MB (peak ' + mb(m2.hwm) + ')', failures);
   wsOwn.socket.destroy();
 } finally {
   const e = await ui.stop();
