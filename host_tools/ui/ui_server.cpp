@@ -76,17 +76,14 @@ UiServer::UiServer(HandSession& session, const UiParams& p, const ServerOptions&
   const std::string listen =
       (o.listen.find(':') != std::string::npos ? "[" + o.listen + "]" : o.listen) + ":" + std::to_string(o.port);
   const std::string threads = std::to_string(o.threads);
-  const char* options[] = {"listening_ports",
-                           listen.c_str(),
-                           "num_threads",
-                           threads.c_str(),
-                           "request_timeout_ms",
-                           "10000",
-                           "websocket_timeout_ms",
-                           "3600000",
-                           "enable_keep_alive",
-                           "yes",
-                           nullptr};
+  const char* options[] = {"listening_ports", listen.c_str(), "num_threads", threads.c_str(), "request_timeout_ms",
+                           "10000", "websocket_timeout_ms", "3600000", "enable_keep_alive", "yes",
+                           // civetweb's defaults ("*") answer a CORS preflight
+                           // (OPTIONS) itself, before the gate, with
+                           // Access-Control-Allow-Origin: *; empty: no CORS
+                           // headers, and OPTIONS reaches on_http's gate.
+                           "access_control_allow_origin", "", "access_control_allow_methods", "",
+                           "access_control_allow_headers", "", nullptr};
   ctx_ = mg_start(&cb, this, options);
   if (ctx_ == nullptr) {
     mg_exit_library();

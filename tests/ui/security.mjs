@@ -115,6 +115,12 @@ try {
   // Host and Origin.
   const rebind = await request(port, { path: '/api/overview', headers: { Host: 'evil.example:' + port } });
   check(rebind.status === 403, 'a foreign Host (DNS rebinding) gets 403', failures);
+  // A CORS preflight is no way around the gate: civetweb would answer it
+  // itself (Access-Control-Allow-Origin: *) before any handler.
+  const preflight = await request(port, { method: 'OPTIONS', path: '/api/command', headers: { Origin: 'http://evil.example',
+    'Access-Control-Request-Method': 'POST', 'Access-Control-Request-Headers': 'X-Phalanx-Token' } });
+  check(preflight.status === 403 && !/\r\nAccess-Control-Allow-/i.test(preflight.text),
+    'a CORS preflight from a foreign Origin gets 403 and no Access-Control-Allow-* (status ' + preflight.status + ')', failures);
   const foreignPost = await post(port, { cmd: 'stop' }, { 'X-Phalanx-Token': token, Origin: 'http://evil.example' });
   check(foreignPost.status === 403, 'a write from a foreign Origin gets 403 even with the token', failures);
   // A WebSocket from a foreign page: an HTTP 403 with the reason, before any
