@@ -1,9 +1,12 @@
 // Security tests of `phalanx ui` (issue 13), with node's own http/net (no
 // browser): a write without the token gets 403 and changes nothing; a
-// foreign Host or Origin is refused (also a WebSocket upgrade); a 10 MB
-// request is refused (413) and the server carries on; a WebSocket message
-// above the limit closes that connection only; malformed messages get a
+// foreign Host or Origin is refused (a WebSocket upgrade with a 403 before
+// the handshake); a 10 MB
+// request is refused (413) before it is read and the server carries on; a
+// WebSocket message above the limit closes that connection only, and the
+// server's memory comes back (RSS measured); malformed messages get a
 // clear error. Usage: node security.mjs PHALANX OUT_DIR
+import fs from 'node:fs';
 import net from 'node:net';
 import { startUi, check } from './ui_process.mjs';
 
@@ -35,21 +38,34 @@ function request(port, { method = 'GET', path = '/', headers = {}, body = null }
 }
 
 function wsUpgrade(port, { origin, token, host } = {}) {
+  // Resolves with the status and, for a refusal, the whole body (by its Content-Length).
   return new Promise((resolve) => {
     const s = net.connect(port, '127.0.0.1');
-    let data = '';
+    let data = Buffer.alloc(0);
+    let done = false;
+    const result = () => {
+      const text = data.toString('latin1');
+      const end = text.indexOf('\r\n\r\n');
+      const head = end < 0 ? text : text.slice(0, end);
+      return { status: Number((head.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), head,
+        body: end < 0 ? '' : data.subarray(end + 4).toString('utf8'), socket: s };
+    };
+    const finish = (r) => { if (!done) { done = true; resolve(r); } };
     s.on('connect', () => {
       s.write('GET /ws' + (token ? '?token=' + token : '') + ' HTTP/1.1\r\nHost: ' + (host || '127.0.0.1:' + port) +
         '\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n' +
         'Sec-WebSocket-Version: 13\r\n' + (origin ? 'Origin: ' + origin + '\r\n' : '') + '\r\n');
     });
     s.on('data', (d) => {
-      data += d.toString('latin1');
-      if (data.includes('\r\n\r\n')) resolve({ status: Number((data.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), socket: s });
+      if (done) return;
+      data = Buffer.concat([data, d]);
+      const r = result();
+      const len = Number((r.head.match(/\r\nContent-Length: *(\d+)/i) || [])[1] || 0);
+      if (r.head.length < data.length && (r.status === 101 || Buffer.byteLength(r.body) >= len)) finish(r);
     });
-    s.on('error', () => resolve({ status: 0, socket: s }));
-    s.on('close', () => resolve({ status: Number((data.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 0), socket: s }));
-    s.setTimeout(5000, () => { s.destroy(); resolve({ status: -1, socket: s }); });
+    s.on('error', () => finish(result()));
+    s.on('close', () => finish(result()));
+    s.setTimeout(5000, () => { s.destroy(); finish({ status: -1, head: '', body: '', socket: s }); });
   });
 }
 
@@ -99,11 +115,40 @@ try {
   // Host and Origin.
   const rebind = await request(port, { path: '/api/overview', headers: { Host: 'evil.example:' + port } });
   check(rebind.status === 403, 'a foreign Host (DNS rebinding) gets 403', failures);
+  // A CORS preflight is no way around the gate: civetweb would answer it
+  // itself (Access-Control-Allow-Origin: *) before any handler.
+  const preflight = await request(port, { method: 'OPTIONS', path: '/api/command', headers: { Origin: 'http://evil.example',
+    'Access-Control-Request-Method': 'POST', 'Access-Control-Request-Headers': 'X-Phalanx-Token' } });
+  check(preflight.status === 403 && !/\r\nAccess-Control-Allow-/i.test(preflight.text),
+    'a CORS preflight from a foreign Origin gets 403 and no Access-Control-Allow-* (status ' + preflight.status + ')', failures);
   const foreignPost = await post(port, { cmd: 'stop' }, { 'X-Phalanx-Token': token, Origin: 'http://evil.example' });
   check(foreignPost.status === 403, 'a write from a foreign Origin gets 403 even with the token', failures);
+  // A WebSocket from a foreign page: an HTTP 403 with the reason, before any
+  // handshake (no 101, no frames), logged once; a command sent on that socket
+  // regardless (with the token, even) does nothing, and the server closes it.
+  const refusalsBefore = (ui.log().match(/refused a WebSocket/g) || []).length;
   const wsForeign = await wsUpgrade(port, { origin: 'http://evil.example', token });
-  check(wsForeign.status !== 101, 'a WebSocket from a foreign Origin is refused (status ' + wsForeign.status + ')', failures);
+  let foreignClosed = false;
+  wsForeign.socket.on('close', () => { foreignClosed = true; });
+  wsForeign.socket.on('error', () => {});
+  let foreignReason = '';
+  try { foreignReason = JSON.parse(wsForeign.body).error || ''; } catch (e) { foreignReason = 'not JSON: ' + wsForeign.body; }
+  check(wsForeign.status === 403 && foreignReason.includes("Origin 'http://evil.example' is not this server's page"),
+    'a WebSocket from a foreign Origin gets 403 before the handshake (status ' + wsForeign.status + ': ' + foreignReason + ')', failures);
+  check(!/\r\nSec-WebSocket-Accept:/i.test(wsForeign.head), 'the refusal carries no WebSocket handshake', failures);
+  if (!wsForeign.socket.destroyed) wsForeign.socket.write(wsFrame(JSON.stringify({ cmd: 'jog', finger: 'thumb', target_deg: [20, 0, 30], id: 1 })));
+  await new Promise((r) => setTimeout(r, 700));
+  const ovForeign = JSON.parse((await request(port, { path: '/api/overview' })).body);
+  check(ovForeign.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle'), 'a jog sent on the refused socket moves nothing: every finger idle', failures);
+  check(foreignClosed || wsForeign.socket.destroyed, 'the server closed the refused socket', failures);
   wsForeign.socket.destroy();
+  const wsRebind = await wsUpgrade(port, { host: 'evil.example:' + port, token });
+  check(wsRebind.status === 403 && wsRebind.body.includes('DNS rebinding'), 'a WebSocket under a foreign Host gets 403 (' + wsRebind.status + ': ' + wsRebind.body + ')', failures);
+  wsRebind.socket.destroy();
+  const refusalLines = ui.log().split('\n').filter((l) => /refused a WebSocket/.test(l)).slice(refusalsBefore);
+  check(refusalLines.length === 2 && /403 before the handshake\): Origin 'http:\/\/evil\.example'/.test(refusalLines[0]) &&
+    /403 before the handshake\): Host 'evil\.example:/.test(refusalLines[1]),
+    'each refusal is logged once with its reason: ' + JSON.stringify(refusalLines), failures);
   const wsOwn = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
   check(wsOwn.status === 101, 'a WebSocket from the page\'s own Origin is accepted (101)', failures);
 
@@ -122,22 +167,62 @@ try {
   const log = ui.log();
   check(log.includes('refused a message') && log.includes('jog refused'), 'the refusals are in the server\'s log too', failures);
 
-  // 10 MB: refused before it is read; the server carries on.
+  // 10 MB. An HTTP body is refused by its Content-Length before it is read
+  // (413). A WebSocket frame cannot be refused early: civetweb 1.15 reads a
+  // whole frame into one malloc'd buffer before the data handler sees its
+  // length (no option, no hook), and the handler then closes that connection.
+  // So the harm is measured: the server's resident memory (VmRSS) before and
+  // after, its peak (VmHWM), that the command in the frame is not applied,
+  // and that the server and the open page carry on meanwhile.
+  const mem = () => {
+    const st = fs.readFileSync('/proc/' + ui.child.pid + '/status', 'utf8');
+    return { rss: Number(st.match(/VmRSS:\s+(\d+)/)[1]), hwm: Number(st.match(/VmHWM:\s+(\d+)/)[1]) };  // kB
+  };
+  const mb = (kb) => (kb / 1024).toFixed(1) + ' MB';
+  const m0 = mem();
   const big = 'x'.repeat(10 * 1024 * 1024);
   const t0 = Date.now();
   const huge = await request(port, { method: 'POST', path: '/api/command', body: big });
-  check(huge.status === 413, 'a 10 MB request gets 413 (in ' + (Date.now() - t0) + ' ms)', failures);
+  const m1 = mem();
+  check(huge.status === 413, 'a 10 MB request gets 413 (in ' + (Date.now() - t0) + ' ms; RSS ' + mb(m0.rss) + ' -> ' +
+    mb(m1.rss) + ', peak ' + mb(m1.hwm) + ')', failures);
+  check(m1.hwm - m0.hwm < 2048, 'the 10 MB body is not buffered: peak RSS grew ' + mb(m1.hwm - m0.hwm), failures);
   const stillOk = await request(port, { path: '/api/overview' });
   check(stillOk.status === 200 && ui.alive(), 'after the 10 MB request the server answers and runs', failures);
-  const wsBig = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
-  let closed = false;
-  wsBig.socket.on('close', () => { closed = true; });
-  wsBig.socket.on('error', () => { closed = true; });
-  wsBig.socket.write(wsFrame('{"cmd":"stop","pad":"' + 'y'.repeat(10 * 1024 * 1024) + '"}'));
-  await new Promise((r) => setTimeout(r, 2000));
-  check(closed, 'a 10 MB WebSocket message closes that connection', failures);
+
+  const FRAMES = 4;  // one after another, each on its own connection (civetweb gives each its own worker)
+  const pageBytes = () => got.length;
+  const frameMs = [];
+  for (let i = 0; i < FRAMES; i++) {
+    const wsBig = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port, token });
+    const tf = Date.now();
+    const closed = new Promise((r) => { wsBig.socket.on('close', r); wsBig.socket.on('error', r); });
+    wsBig.socket.write(wsFrame(JSON.stringify({ cmd: 'jog', finger: 'thumb', target_deg: [20, 0, 30], pad: 'y'.repeat(10 * 1024 * 1024) })));
+    const timedOut = await Promise.race([closed.then(() => false), new Promise((r) => setTimeout(() => r(true), 5000))]);
+    frameMs.push(timedOut ? -1 : Date.now() - tf);
+    wsBig.socket.destroy();
+  }
+  check(frameMs.every((t) => t >= 0), FRAMES + ' WebSocket messages of 10 MB each close their connection (after ' + frameMs.join(', ') + ' ms)', failures);
+  const bytesBefore = pageBytes();
+  const tOv = Date.now();
   const ov2 = JSON.parse((await request(port, { path: '/api/overview' })).body);
-  check(ui.alive() && ov2.fingers.length === 5, 'after it the server still serves the overview of five fingers', failures);
+  const ovMs = Date.now() - tOv;
+  check(ui.alive() && ov2.fingers.length === 5 && ov2.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle') && ovMs < 1000,
+    'after them the server serves the overview in ' + ovMs + ' ms; the jog inside them was not applied (every finger idle)', failures);
+  const wsAfter = await wsUpgrade(port, { origin: 'http://127.0.0.1:' + port });
+  check(wsAfter.status === 101, 'a new WebSocket after them is accepted (101)', failures);
+  wsAfter.socket.destroy();
+  await new Promise((r) => setTimeout(r, 500));
+  check(pageBytes() > bytesBefore, 'the page\'s own WebSocket kept streaming (' + (pageBytes() - bytesBefore) + ' bytes in 0.5 s after)', failures);
+  const m2 = mem();
+  const log10 = ui.log().split('\n').filter((l) => /closed a WebSocket: message of 10485/.test(l)).length;
+  check(log10 === FRAMES, 'each is one line in the server\'s log (' + log10 + ')', failures);
+  // Each frame is held whole while it arrives (peak ~ +10 MB); what must not
+  // happen is that each worker keeps its 10 MB after the frame is freed.
+  console.log('memory: RSS ' + mb(m1.rss) + ' before ' + FRAMES + ' WebSocket frames of 10 MB, ' + mb(m2.rss) +
+    ' after (' + mb(m2.rss - m1.rss) + '); peak ' + mb(m2.hwm) + ' (+' + mb(m2.hwm - m1.rss) + ')');
+  check(m2.rss - m1.rss < 8 * 1024, 'the server gives the frames\' memory back: RSS ' + mb(m1.rss) + ' -> ' + mb(m2.rss) +
+    ' after ' + FRAMES + ' x 10 MB (peak ' + mb(m2.hwm) + ')', failures);
   wsOwn.socket.destroy();
 } finally {
   const e = await ui.stop();
