@@ -29,6 +29,18 @@ std::string crc_text(std::uint16_t crc) {
 
 bool valid_block_size(std::uint8_t blksize) { return blksize >= 1 && blksize <= sdo::kMaxBlockSize; }
 
+/// Block upload of a sized value: why the next in-sequence segment (at
+/// `position`, 1-based, c as given) does not fit a value of `total` segments
+/// (`size` bytes); empty when it does.
+std::string misplaced(std::size_t position, std::size_t total, bool c, std::size_t size) {
+  const std::string of =
+      " of the " + std::to_string(size) + " bytes indicated (" + std::to_string(total) + " segments)";
+  if (position > total) return "node sent more than the " + std::to_string(size) + " bytes it indicated";
+  if (c && position < total) return "segment " + std::to_string(position) + " ends the value, before the last" + of;
+  if (!c && position == total) return "segment " + std::to_string(position) + ", the last" + of + ", does not end it";
+  return {};
+}
+
 }  // namespace
 
 // ---- block upload ---------------------------------------------------------------
@@ -36,6 +48,21 @@ bool valid_block_size(std::uint8_t blksize) { return blksize >= 1 && blksize <= 
 std::vector<std::uint8_t> SdoClient::block_upload(std::uint16_t index, std::uint8_t sub, const Progress& progress) {
   const Ctx ctx{"block upload", index, sub};
   Session session(*this);
+  bool recovered = false;
+  try {
+    return run_block_upload(ctx, progress, recovered);
+  } catch (const SdoError& e) {
+    // A node that aborts right after a request we sent again (start, ack)
+    // may be answering the copy: say so, its reason alone would mislead.
+    if (!e.remote() || !recovered) throw;
+    throw SdoError(e.code(), e.node(), e.index(), e.sub(), true,
+                   std::string(e.what()) + " (after a lost frame: the client had sent its last request again)");
+  }
+}
+
+std::vector<std::uint8_t> SdoClient::run_block_upload(const Ctx& ctx, const Progress& progress, bool& recovered) {
+  const std::uint16_t index = ctx.index;
+  const std::uint8_t sub = ctx.sub;
   const std::uint8_t blksize = options_.block_size;
   Payload init =
       request(static_cast<std::uint8_t>(kBlockUploadInitiate | (options_.crc ? kCrcSupported : 0U)), index, sub);
@@ -52,9 +79,16 @@ std::vector<std::uint8_t> SdoClient::block_upload(std::uint16_t index, std::uint
   const bool use_crc = options_.crc && (r[0] & kCrcSupported) != 0;
   const bool sized = (r[0] & 0x02U) != 0;
   const std::size_t size = sized ? get_u32(r, 4) : 0;
+  // Segments the value takes when its size is indicated: the one at position
+  // `total` carries c = 1, none before it does, none comes after it.
+  const std::size_t total = sized ? std::max<std::size_t>(1, (size + 6) / 7) : 0;
   std::vector<std::uint8_t> data;
   data.reserve(std::min<std::size_t>(size + 7, std::size_t{1} << 20));
-  send_payload(Payload{kBlockUploadStart});
+  // The request the node has not answered yet ("start upload", then the ack
+  // of each sub-block): until a segment of the next sub-block arrives, the
+  // node may still be waiting for it.
+  Payload unanswered{kBlockUploadStart};
+  send_payload(unanswered);
 
   Payload ack{kBlockUploadAck};
   ack[2] = blksize;
@@ -64,18 +98,30 @@ std::vector<std::uint8_t> SdoClient::block_upload(std::uint16_t index, std::uint
     // its last segment (seqno = blksize or c = 1, received or not in order)
     // or, if that never comes, with a timeout.
     std::uint8_t last_good = 0;
+    bool heard = false;  // a segment of this sub-block came, in sequence or not
     bool stalled = false;
     while (true) {
       const std::optional<Payload> seg = receive_response(ctx, Dedupe::same_as_last);
       if (!seg) {
-        // Lost the sub-block's last segment (or our ack was lost): say how far
-        // we got, once; the node resends from there.
         if (stalled) fail_timeout(ctx);
         stalled = true;
         ++stats_.gap_recoveries;
+        recovered = true;
+        if (!heard) {
+          // Nothing of this sub-block came: our last request (or the node's
+          // whole answer) was lost. The node still waits for that request,
+          // so it goes again as it was; an ack 0 instead would make a node
+          // that missed our ack resend the sub-block we already hold.
+          send_payload(unanswered);
+          continue;
+        }
+        // The node is in this sub-block and its last segment was lost: say
+        // how far we got; the node resends from there as a new sub-block.
         ack[1] = last_good;
         send_payload(ack);
+        unanswered = ack;
         last_good = 0;
+        heard = false;
         continue;
       }
       const auto seqno = static_cast<std::uint8_t>((*seg)[0] & 0x7FU);
@@ -85,19 +131,31 @@ std::vector<std::uint8_t> SdoClient::block_upload(std::uint16_t index, std::uint
              "segment with sequence number " + std::to_string(seqno) + " in a block of " + std::to_string(blksize));
       }
       stalled = false;
+      heard = true;
       if (seqno == last_good + 1) {
+        if (sized) {
+          const std::size_t position = data.size() / 7 + 1;
+          if (const std::string wrong = misplaced(position, total, c, size); !wrong.empty()) {
+            // After a request sent again the node may be resending a
+            // sub-block from where it was, not from where we are (two frames
+            // lost): the data cannot be placed. Without one, the node broke
+            // its own indicated size.
+            if (recovered) {
+              fail(ctx, SdoAbort::bad_sequence,
+                   "sub-block cannot be placed after a lost frame: " + wrong + " (the transfer is void)");
+            }
+            fail(ctx, position > total || !c ? SdoAbort::length_too_high : SdoAbort::length_too_low, wrong);
+          }
+        }
         data.insert(data.end(), seg->begin() + 1, seg->end());
         last_good = seqno;
         complete = c;
-        if (sized && data.size() > size + 7) {
-          fail(ctx, SdoAbort::length_too_high,
-               "node sent more than the " + std::to_string(size) + " bytes it indicated");
-        }
       }
       if (seqno == blksize || c) break;
     }
     ack[1] = last_good;
     send_payload(ack);
+    unanswered = ack;
     if (progress && !complete) progress(sized ? std::min(data.size(), size) : data.size(), size);
   }
 
@@ -111,6 +169,7 @@ std::vector<std::uint8_t> SdoClient::block_upload(std::uint16_t index, std::uint
     }
     if (resent) fail_timeout(ctx);
     resent = true;  // our last ack may have been lost
+    recovered = true;
     ++stats_.gap_recoveries;
     send_payload(ack);
   }

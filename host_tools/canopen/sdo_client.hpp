@@ -17,10 +17,16 @@
 //    stale initiate response for another object is ignored;
 //  - block download: a short ack (ackseq < segments sent) makes the client
 //    send again from segment ackseq+1 (CiA 301); block upload: segments out
-//    of sequence are dropped and acknowledged up to the last good one, and a
-//    sub-block whose end never arrives is acknowledged once after a timeout
+//    of sequence are dropped and acknowledged up to the last good one, a
+//    sub-block whose end never arrives is acknowledged once after a timeout,
+//    and when nothing of a sub-block arrives the request the node has not
+//    answered ("start upload" or the last ack) goes once more, as it was
 //    (so one lost frame costs a resend, not the transfer); a download
 //    sub-block whose ack never comes gets its last segment sent once more.
+//    A sized upload's segments must end at the indicated size: one that
+//    cannot be placed after such a resend aborts with bad_sequence (the
+//    node resent from elsewhere; retry the transfer), without one with a
+//    length error (the node's own).
 // Anything else (timeout, toggle error, CRC mismatch, wrong response) ends
 // the transfer with an abort frame to the node and an SdoError.
 #include <array>
@@ -65,8 +71,8 @@ struct SdoStats {
   std::uint64_t duplicates_dropped = 0;
   std::uint64_t stale_dropped = 0;    // responses left over from an earlier transfer
   std::uint64_t segments_resent = 0;  // block download segments sent again after a short ack
-  std::uint64_t gap_recoveries = 0;   // sub-blocks whose end was lost: ack (upload) or last
-                                      // segment (download) sent again after a timeout
+  std::uint64_t gap_recoveries = 0;   // timeouts inside a block transfer answered by a resend: an ack
+                                      // or the unanswered request (upload), the last segment (download)
   std::uint64_t transfers = 0;        // transfers started
   std::uint64_t bytes = 0;            // payload bytes of the transfers completed
   Micros bus_time{0};                 // bus clock spent inside transfers
@@ -179,6 +185,9 @@ class SdoClient {
 
   /// Initiate-upload response onwards (shared by upload and the pst switch of block upload).
   std::vector<std::uint8_t> finish_upload(const Ctx& ctx, const Payload& initiate, const Progress& progress);
+  /// block_upload() after the Session opened; `recovered` is set once the
+  /// client has sent a request again after a timeout.
+  std::vector<std::uint8_t> run_block_upload(const Ctx& ctx, const Progress& progress, bool& recovered);
   std::vector<std::uint8_t> read_exact(std::uint16_t index, std::uint8_t sub, std::size_t size);
 
   HostBus& bus_;

@@ -645,16 +645,124 @@ TEST(SdoClientBlock, UploadProtocolSwitchToExpedited) {
   EXPECT_TRUE(bus.finished());
 }
 
-TEST(SdoClientBlock, UploadTimeoutAfterOneGapAckAborts) {
+TEST(SdoClientBlock, UploadTimeoutAfterOneRepeatedRequestAborts) {
+  // Nothing of the first sub-block comes: "start upload" goes once more (the
+  // node may not have it), then the client gives up.
   ScriptedBus bus;
   bus.expect(req(kNode, {0xA4, 0x01, 0x21, 0x00, 127, 0, 0, 0}))
       .reply(rsp(kNode, {0xC6, 0x01, 0x21, 0x00, 20, 0, 0, 0}))
       .expect(req(kNode, {0xA3, 0, 0, 0, 0, 0, 0, 0}))
-      .expect(req(kNode, {0xA2, 0, 127, 0, 0, 0, 0, 0}))
+      .expect(req(kNode, {0xA3, 0, 0, 0, 0, 0, 0, 0}))
       .expect(req(kNode, {0x80, 0x01, 0x21, 0x00, 0x00, 0x00, 0x04, 0x05}));
   SdoClient sdo(bus, kNode);
   EXPECT_THROW((void)sdo.block_upload(0x2101, 0), SdoError);
   EXPECT_EQ(bus.now(), Micros{1'000'000});
+  EXPECT_TRUE(bus.finished());
+}
+
+TEST(SdoClientBlock, UploadLostAckIsSentAgainAsItWas) {
+  // Client blksize 2, 21 bytes = 3 segments. The ack of the first sub-block
+  // is lost: nothing more comes, and the same ack goes again (not ack 0,
+  // which would have the node resend segments 1 and 2).
+  const std::vector<std::uint8_t> d = counting(21);
+  const std::uint16_t crc = canopen::crc16_ccitt(d);
+  ScriptedBus bus;
+  bus.expect(req(kNode, {0xA4, 0x01, 0x21, 0x00, 2, 0, 0, 0}))
+      .reply(rsp(kNode, {0xC6, 0x01, 0x21, 0x00, 21, 0, 0, 0}))
+      .expect(req(kNode, {0xA3, 0, 0, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x01, 1, 2, 3, 4, 5, 6, 7}))
+      .reply(rsp(kNode, {0x02, 8, 9, 10, 11, 12, 13, 14}))
+      .expect(req(kNode, {0xA2, 2, 2, 0, 0, 0, 0, 0}))  // lost
+      .expect(req(kNode, {0xA2, 2, 2, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x81, 15, 16, 17, 18, 19, 20, 21}))
+      .expect(req(kNode, {0xA2, 1, 2, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0xC1, lo(crc), hi(crc), 0, 0, 0, 0, 0}))
+      .expect(req(kNode, {0xA1, 0, 0, 0, 0, 0, 0, 0}));
+  SdoClientOptions opt;
+  opt.block_size = 2;
+  SdoClient sdo(bus, kNode, opt);
+  EXPECT_EQ(sdo.block_upload(0x2101, 0), d);
+  EXPECT_EQ(sdo.stats().gap_recoveries, 1U);
+  EXPECT_TRUE(bus.finished());
+}
+
+TEST(SdoClientBlock, UploadSubBlockHeardButNotInSequenceIsAcknowledgedFromItsStart) {
+  // Client blksize 3, 42 bytes = 6 segments. Second sub-block: segments 1
+  // and 3 lost, 2 came. The node is in this sub-block, so the timeout answer
+  // is ack 0 (resend it), not the first sub-block's ack again (which the
+  // node would take as "3 received").
+  const std::vector<std::uint8_t> d = counting(42);
+  const std::uint16_t crc = canopen::crc16_ccitt(d);
+  ScriptedBus bus;
+  bus.expect(req(kNode, {0xA4, 0x01, 0x21, 0x00, 3, 0, 0, 0}))
+      .reply(rsp(kNode, {0xC6, 0x01, 0x21, 0x00, 42, 0, 0, 0}))
+      .expect(req(kNode, {0xA3, 0, 0, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x01, 1, 2, 3, 4, 5, 6, 7}))
+      .reply(rsp(kNode, {0x02, 8, 9, 10, 11, 12, 13, 14}))
+      .reply(rsp(kNode, {0x03, 15, 16, 17, 18, 19, 20, 21}))
+      .expect(req(kNode, {0xA2, 3, 3, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x02, 29, 30, 31, 32, 33, 34, 35}))
+      .expect(req(kNode, {0xA2, 0, 3, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x01, 22, 23, 24, 25, 26, 27, 28}))
+      .reply(rsp(kNode, {0x02, 29, 30, 31, 32, 33, 34, 35}))
+      .reply(rsp(kNode, {0x83, 36, 37, 38, 39, 40, 41, 42}))
+      .expect(req(kNode, {0xA2, 3, 3, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0xC1, lo(crc), hi(crc), 0, 0, 0, 0, 0}))
+      .expect(req(kNode, {0xA1, 0, 0, 0, 0, 0, 0, 0}));
+  SdoClientOptions opt;
+  opt.block_size = 3;
+  SdoClient sdo(bus, kNode, opt);
+  EXPECT_EQ(sdo.block_upload(0x2101, 0), d);
+  EXPECT_EQ(sdo.stats().gap_recoveries, 1U);
+  EXPECT_TRUE(bus.finished());
+}
+
+TEST(SdoClientBlock, UploadSubBlockThatCannotBePlacedIsASequenceAbort) {
+  // As above, but the node answers the repeated ack by resending its first
+  // sub-block (as a node does that had lost the ack and the repeat as well,
+  // then took an ack 0): segments 1 and 2 again, where segment 3 with c = 1
+  // must come. Appended, they would be read as data; the client aborts.
+  ScriptedBus bus;
+  bus.expect(req(kNode, {0xA4, 0x01, 0x21, 0x00, 2, 0, 0, 0}))
+      .reply(rsp(kNode, {0xC6, 0x01, 0x21, 0x00, 21, 0, 0, 0}))
+      .expect(req(kNode, {0xA3, 0, 0, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x01, 1, 2, 3, 4, 5, 6, 7}))
+      .reply(rsp(kNode, {0x02, 8, 9, 10, 11, 12, 13, 14}))
+      .expect(req(kNode, {0xA2, 2, 2, 0, 0, 0, 0, 0}))
+      .expect(req(kNode, {0xA2, 2, 2, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x01, 1, 2, 3, 4, 5, 6, 7}))
+      .expect(req(kNode, {0x80, 0x01, 0x21, 0x00, 0x03, 0x00, 0x04, 0x05}));  // 0x05040003
+  SdoClientOptions opt;
+  opt.block_size = 2;
+  SdoClient sdo(bus, kNode, opt);
+  try {
+    (void)sdo.block_upload(0x2101, 0);
+    FAIL();
+  } catch (const SdoError& e) {
+    EXPECT_EQ(e.code(), SdoAbort::bad_sequence) << e.what();
+    EXPECT_FALSE(e.remote());
+    EXPECT_NE(std::string(e.what()).find("cannot be placed"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(bus.finished());
+}
+
+TEST(SdoClientBlock, UploadMoreThanIndicatedIsALengthAbort) {
+  // No frame lost: a c = 1 missing on the last indicated segment is the node's error.
+  ScriptedBus bus;
+  bus.expect(req(kNode, {0xA4, 0x01, 0x21, 0x00, 127, 0, 0, 0}))
+      .reply(rsp(kNode, {0xC6, 0x01, 0x21, 0x00, 14, 0, 0, 0}))
+      .expect(req(kNode, {0xA3, 0, 0, 0, 0, 0, 0, 0}))
+      .reply(rsp(kNode, {0x01, 1, 2, 3, 4, 5, 6, 7}))
+      .reply(rsp(kNode, {0x02, 8, 9, 10, 11, 12, 13, 14}))
+      .expect(req(kNode, {0x80, 0x01, 0x21, 0x00, 0x12, 0x00, 0x07, 0x06}));  // 0x06070012
+  SdoClient sdo(bus, kNode);
+  try {
+    (void)sdo.block_upload(0x2101, 0);
+    FAIL();
+  } catch (const SdoError& e) {
+    EXPECT_EQ(e.code(), SdoAbort::length_too_high) << e.what();
+    EXPECT_NE(std::string(e.what()).find("segment 2, the last of the 14 bytes"), std::string::npos) << e.what();
+  }
   EXPECT_TRUE(bus.finished());
 }
 

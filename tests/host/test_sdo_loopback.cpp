@@ -338,6 +338,8 @@ TEST_P(SdoLoopbackFaults, BlockUploadAtEveryPosition) {
         EXPECT_EQ(e.code(), SdoAbort::crc_error) << e.what();
         EXPECT_FALSE(e.remote());
       }
+      // A lost request after the initiate (start, an ack) goes again.
+      EXPECT_FALSE(c.fault == Fault::drop && c.to_node && n >= 1) << "lost request not recovered: " << e.what();
       bus.clear_faults();
       bus.wait(Micros{2'000'000});
       EXPECT_EQ(sdo.block_upload(0x2101, 0), data);
@@ -396,6 +398,25 @@ INSTANTIATE_TEST_SUITE_P(Faults, SdoLoopbackFaults,
                                            FaultCase{Fault::duplicate, true}, FaultCase{Fault::duplicate, false},
                                            FaultCase{Fault::corrupt, true}, FaultCase{Fault::corrupt, false}),
                          fault_case_name);
+
+// `phalanx params write` with seed 11 (the parameter image, 430 bytes = 62
+// segments in one sub-block): segment 8 is lost, so the client acks 7; that
+// ack is lost too. The node still waits for the ack of its first sub-block:
+// the client must send the same ack again (an ack 0 would make the node
+// resend segments 1..62, which the client appended as 63.. and failed with
+// "node sent more than the 430 bytes it indicated").
+TEST_F(SdoLoopback, BlockUploadLostAckIsSentAgainNotAcknowledgedAsEmpty) {
+  const std::vector<std::uint8_t> data = pattern(430, 11);
+  od.value(0x2101, 0) = data;
+  bus.fault = [](const drivers::CanFrame&, bool to_node, std::size_t n) {
+    // to the host: 0 = initiate response, 1..62 = segments; to the node:
+    // 0 = initiate, 1 = start, 2 = the first sub-block's ack.
+    return (!to_node && n == 8) || (to_node && n == 2) ? Fault::drop : Fault::pass;
+  };
+  EXPECT_EQ(sdo.block_upload(0x2101, 0), data);
+  EXPECT_EQ(sdo.stats().gap_recoveries, 1U);
+  EXPECT_FALSE(bus.server().busy());
+}
 
 TEST_F(SdoLoopback, CorruptedBlockDownloadIsACrcAbortAndTheRetryWorks) {
   const std::vector<std::uint8_t> data = pattern(kSize, 6);
