@@ -41,19 +41,26 @@ Located locate(HostBus& bus, std::uint8_t node, std::uint32_t old_crc, std::uint
 }
 
 std::string WriteReport::summary() const {
+  std::string retries;
+  if (!retried.empty()) {
+    // Every retry is shown: a lost frame costs an attempt, and what failed
+    // in it is the one trace of that loss the report gives.
+    retries = "; " + std::to_string(attempts) + " attempts, retried after: ";
+    for (std::size_t i = 0; i < retried.size(); ++i) retries += (i == 0 ? "" : " / ") + retried[i];
+  }
   if (ok) {
     if (!written)
       return "unchanged (committed CRC " + hex32(committed_crc) + ")" +
-             (stored == SetInPlace::new_set ? ", stored" : "");
+             (stored == SetInPlace::new_set ? ", stored" : "") + retries;
     return "ok, committed CRC " + hex32(committed_crc) + ", verified" +
-           (stored == SetInPlace::new_set ? ", stored" : " (not stored: lost at power-off; use --store)");
+           (stored == SetInPlace::new_set ? ", stored" : " (not stored: lost at power-off; use --store)") + retries;
   }
   if (not_a_finger) return "refused: " + error;
-  if (refused) return "refused: " + error + "; nothing applied";
+  if (refused) return "refused: " + error + "; nothing applied" + retries;
   if (error.empty()) return "dry run";
-  if (!sent) return "FAILED: " + error + " (the finger keeps the set it had)";
+  if (!sent) return "FAILED: " + error + " (the finger keeps the set it had)" + retries;
   return "FAILED: " + error + "; the finger holds " + to_string(committed) + " (committed CRC " + hex32(committed_crc) +
-         "), stored: " + to_string(stored) + " (CRC " + hex32(stored_crc) + ")";
+         "), stored: " + to_string(stored) + " (CRC " + hex32(stored_crc) + ")" + retries;
 }
 
 WriteReport write_set(HostBus& bus, std::uint8_t node, const FirmwareParams& p, const WriteOptions& o) {
@@ -98,6 +105,9 @@ WriteReport write_set(HostBus& bus, std::uint8_t node, const FirmwareParams& p, 
         stored = r.new_crc;
       }
       r.ok = true;
+      // The write of an earlier attempt that failed after it (in the commit's
+      // wait, the readback) is this run's write too: not "unchanged".
+      if (r.sent && r.old_crc != r.new_crc) r.written = true;
       r.error.clear();
       r.committed = SetInPlace::new_set;
       r.committed_crc = r.new_crc;
@@ -107,6 +117,7 @@ WriteReport write_set(HostBus& bus, std::uint8_t node, const FirmwareParams& p, 
     } catch (const NotAFinger& e) {
       // Only the first check throws this, before anything was sent.
       if (e.kind() == NodeKind::absent && r.attempts <= o.retries) {
+        r.retried.emplace_back(e.what());
         bus.wait(Micros(100'000));
         continue;
       }
@@ -127,6 +138,7 @@ WriteReport write_set(HostBus& bus, std::uint8_t node, const FirmwareParams& p, 
       if (!have_old) {
         // Nothing was sent yet: the finger did not answer the first reads.
         if (r.attempts <= o.retries) {
+          r.retried.push_back(r.error);
           bus.wait(Micros(100'000));
           continue;
         }
@@ -138,7 +150,10 @@ WriteReport write_set(HostBus& bus, std::uint8_t node, const FirmwareParams& p, 
       r.stored = l.stored;
       r.committed_crc = l.committed_crc;
       r.stored_crc = l.stored_crc;
-      if (r.attempts <= o.retries) continue;
+      if (r.attempts <= o.retries) {
+        r.retried.push_back(r.error);
+        continue;
+      }
       return r;
     }
   }

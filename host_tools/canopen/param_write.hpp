@@ -36,13 +36,15 @@ struct WriteReport {
   bool sent = false;          // anything that could change the finger was sent
   bool not_a_finger = false;  // the node is another device: nothing was sent to it
   int attempts = 0;
+  std::vector<std::string> retried;  // the error of each attempt that was retried, in order
   std::vector<ParamChange> changes;
   std::uint32_t old_crc = 0, old_stored_crc = 0, new_crc = 0;
   SetInPlace committed = SetInPlace::unknown;  // after the operation
   SetInPlace stored = SetInPlace::unknown;
   std::uint32_t committed_crc = 0, stored_crc = 0;
   std::string error;  // what went wrong (empty when ok)
-  /// One line: "ok, committed CRC 0x..., verified, stored" or "FAILED: ...; the finger holds the old set ...".
+  /// One line: "ok, committed CRC 0x..., verified, stored" or "FAILED: ...; the finger holds the old set ...",
+  /// then "; N attempts, retried after: ..." when attempts were retried.
   [[nodiscard]] std::string summary() const;
 };
 

@@ -202,6 +202,110 @@ TEST(FingerReset, AtEveryPositionOfABlockTransferLeavesTheOldSetAndARetrySucceed
   }
 }
 
+// Drops frames of the readback (write_set's second block upload of the
+// image, after the diff's): the `segment`-th segment of it, then our first
+// ack after that; or, with segment 0, the node's initiate response.
+struct ReadbackLoss {
+  std::uint64_t segment = 0;
+  int uploads = 0;              // block upload initiates of the image seen
+  std::uint64_t from_node = 0;  // node 1's SDO responses in the readback
+  bool segment_lost = false;
+  int dropped = 0;
+
+  static FaultAction hook(void* ctx, const drivers::CanFrame& f, std::uint64_t /*frame_index*/) {
+    auto& p = *static_cast<ReadbackLoss*>(ctx);
+    if (f.id == canopen::kCobSdoRxBase + kNode && f.data[0] == 0xA4 && f.data[1] == 0x01 && f.data[2] == 0x21) {
+      ++p.uploads;
+      return FaultAction::deliver;
+    }
+    if (p.uploads != 2) return FaultAction::deliver;
+    if (f.id == canopen::kCobSdoTxBase + kNode && p.from_node++ == p.segment) {
+      p.segment_lost = true;
+      ++p.dropped;
+      return FaultAction::drop;
+    }
+    if (f.id == canopen::kCobSdoRxBase + kNode && f.data[0] == 0xA2 && p.segment_lost && p.segment != 0) {
+      p.segment_lost = false;
+      ++p.dropped;
+      return FaultAction::drop;
+    }
+    return FaultAction::deliver;
+  }
+};
+
+// `phalanx params write --sim-faults drop=0.01,seed=11`: a segment of the
+// readback lost, then the ack that says so. The client sends the ack again;
+// the write succeeds at the first attempt (it failed with "node sent more
+// than the 430 bytes it indicated").
+TEST(ReadbackFaults, LostSegmentAndLostAckAreRecoveredInTheTransfer) {
+  SimHandBus bus(test::hand_of(1));
+  ReadbackLoss plan;
+  plan.segment = 8;
+  bus.hand().bus().set_fault_hook(&ReadbackLoss::hook, &plan);
+  host::WriteOptions wo;
+  wo.sdo.timeout = Micros(50'000);
+  const host::WriteReport r = host::write_set(bus, kNode, test::changed_set(), wo);
+  EXPECT_EQ(plan.dropped, 2);
+  EXPECT_TRUE(r.ok) << r.summary();
+  EXPECT_EQ(r.attempts, 1);
+}
+
+// A lost initiate response has no recovery inside the transfer (a
+// timeout): the write's retry reads back again, and the report says so.
+TEST(ReadbackFaults, ATimeoutIsRetriedAsAWholeAndReported) {
+  SimHandBus bus(test::hand_of(1));
+  ReadbackLoss plan;
+  plan.segment = 0;
+  bus.hand().bus().set_fault_hook(&ReadbackLoss::hook, &plan);
+  host::WriteOptions wo;
+  wo.sdo.timeout = Micros(50'000);
+  wo.retries = 1;
+  const host::WriteReport r = host::write_set(bus, kNode, test::changed_set(), wo);
+  EXPECT_EQ(plan.dropped, 1);
+  ASSERT_TRUE(r.ok) << r.summary();
+  EXPECT_EQ(r.attempts, 2);
+  ASSERT_EQ(r.retried.size(), 1U);
+  EXPECT_NE(r.retried[0].find("SDO block upload 0x2101/0: no response"), std::string::npos) << r.retried[0];
+  EXPECT_EQ(r.summary().rfind("ok, committed CRC ", 0), 0U) << r.summary();
+  EXPECT_NE(r.summary().find("; 2 attempts, retried after: node 1: SDO block upload"), std::string::npos)
+      << r.summary();
+}
+
+// Drops node 1's `nth` (from 0) answer to an upload of 0x2100/`sub`.
+struct AnswerLoss {
+  std::uint8_t sub = 0;
+  int nth = 0;
+  int seen = 0;
+
+  static FaultAction hook(void* ctx, const drivers::CanFrame& f, std::uint64_t /*frame_index*/) {
+    auto& p = *static_cast<AnswerLoss*>(ctx);
+    const bool answer = f.id == canopen::kCobSdoTxBase + kNode && (f.data[0] & 0xE0U) == 0x40U &&
+                        f.data[1] == (canopen::kParamSetIndex & 0xFFU) && f.data[2] == (canopen::kParamSetIndex >> 8) &&
+                        f.data[3] == p.sub;
+    return answer && p.seen++ == p.nth ? FaultAction::drop : FaultAction::deliver;
+  }
+};
+
+// The commit's wait for the cycle boundary loses an answer: the set is
+// committed, the attempt fails before its end; the retry finds the new set
+// in place. The report says the run wrote it, not "unchanged".
+TEST(ReadbackFaults, AWriteWhoseAttemptFailedAfterTheCommitIsReportedAsWritten) {
+  SimHandBus bus(test::hand_of(1));
+  AnswerLoss plan;
+  plan.sub = canopen::param_set_sub::kPending;
+  plan.nth = 1;  // 0: state() at the start; 1: the commit's wait
+  bus.hand().bus().set_fault_hook(&AnswerLoss::hook, &plan);
+  host::WriteOptions wo;
+  wo.sdo.timeout = Micros(50'000);
+  wo.retries = 1;
+  const host::WriteReport r = host::write_set(bus, kNode, test::changed_set(), wo);
+  ASSERT_TRUE(r.ok) << r.summary();
+  EXPECT_EQ(r.attempts, 2);
+  EXPECT_TRUE(r.written) << r.summary();
+  EXPECT_EQ(r.summary().rfind("ok, committed CRC ", 0), 0U) << r.summary();
+  EXPECT_NE(r.summary().find("retried after: node 1: SDO upload 0x2100/5"), std::string::npos) << r.summary();
+}
+
 TEST(PowerLoss, AtEveryStepOfAStoreTheFingerBootsTheOldOrTheNewSet) {
   const std::uint32_t old_crc = crc_of(firmware::FirmwareParams{});
   const std::uint32_t new_crc = crc_of(test::changed_set());
