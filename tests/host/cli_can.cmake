@@ -219,6 +219,15 @@ elseif(CASE STREQUAL "faults")
   expect_in("${err}" "--sim-faults: 'drop=2'")
   run(0 params write --store ${WORK}/thumb.toml ${state})
   expect_in("${out}" "verified, stored")
+  # Seed 11 loses a segment of the readback and then the ack that says so:
+  # recovered inside the block upload (it was "node sent more than the 430
+  # bytes it indicated", hidden by a retry). Other losses of this seed cost
+  # retries; the report says what each was for.
+  edit(${WORK}/params/thumb.toml "heartbeat_timeout" "heartbeat_timeout = { value = 0.07, unit = \"s\" }"
+       ${WORK}/thumb2.toml)
+  run(0 params write --store ${WORK}/thumb2.toml --finger thumb --sim-faults drop=0.01,seed=11 --retries 2 ${state})
+  expect_in("${out}" "verified, stored")
+  expect_not_in("${out}" "more than the")
 elseif(CASE STREQUAL "generated")
   run(0 eds)
   file(READ ${SRC}/docs/phalanx_finger.eds eds)
