@@ -54,6 +54,15 @@ set_target_properties(phalanx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURREN
 target_link_libraries(phalanx PRIVATE phalanx_experiment phalanx_host_lib CLI11::CLI11 phalanx_warnings)
 target_link_libraries(phalanx PRIVATE phalanx_glove)
 target_link_libraries(phalanx PRIVATE phalanx_hand)
+# The CLI's common headers, compiled once per build tree (cli_pch.hpp says
+# what they cost); ccache caches it with the sloppiness set at the top.
+target_precompile_headers(phalanx PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/phalanx/cli_pch.hpp)
+# CLI11 2.1's string splitting trips GCC 12's -Wnull-dereference (a false
+# positive inside libstdc++'s basic_string once inlined). The files silenced
+# it with a pragma before including CLI11; GCC does not keep a pragma's
+# state in a precompiled header, so it is off for this target's files (a
+# source property: it must follow phalanx_warnings' -Wnull-dereference).
+set_source_files_properties(${phalanx_cli_sources} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
 # The CAN side of the tool, one library (host only):
 #   bus/      the host's view of a bus: SocketCAN or the simulated hand

@@ -21,7 +21,11 @@ add_subdirectory(ui)
 add_subdirectory(sim)
 add_subdirectory(experiment)
 add_subdirectory(integration)
-add_subdirectory(bench)
+# Benchmarks only where they are run: the sanitizer tree leaves out the
+# "benchmark" label (CMakePresets.json), so it does not build them either.
+if(NOT PHALANX_SANITIZE)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(drivers)
 add_subdirectory(lint)
 add_subdirectory(vm)

@@ -41,8 +41,11 @@ set_tests_properties(bridge.measure PROPERTIES LABELS "bridge;measure" TIMEOUT 6
 
 # Benchmarks (label "benchmark", as tests/bench): the cost per finger sample
 # and the heap allocations on the hot path, the bridge's and CycloneDDS's apart.
-add_executable(bench_bridge bench_bridge.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
-target_link_libraries(bench_bridge PRIVATE phalanx_bridge benchmark::benchmark phalanx_warnings)
-target_include_directories(bench_bridge PRIVATE ${PROJECT_SOURCE_DIR})
-add_test(NAME bench_bridge COMMAND bench_bridge --benchmark_min_time=0.2 --benchmark_counters_tabular=true)
-set_tests_properties(bench_bridge PROPERTIES LABELS benchmark)
+# Not in the sanitizer tree, which does not run them (tests/CMakeLists.txt).
+if(NOT PHALANX_SANITIZE)
+  add_executable(bench_bridge bench_bridge.cpp ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+  target_link_libraries(bench_bridge PRIVATE phalanx_bridge benchmark::benchmark phalanx_warnings)
+  target_include_directories(bench_bridge PRIVATE ${PROJECT_SOURCE_DIR})
+  add_test(NAME bench_bridge COMMAND bench_bridge --benchmark_min_time=0.2 --benchmark_counters_tabular=true)
+  set_tests_properties(bench_bridge PROPERTIES LABELS benchmark)
+endif()

@@ -9,11 +9,14 @@ endif()
 phalanx_add_test(test_ui_core SOURCES test_ui_core.cpp LIBS phalanx_ui_core LABELS ui)
 
 # The benchmark (label "benchmark"): the server's CPU per finger.
-add_executable(bench_ui bench_ui.cpp)
-target_link_libraries(bench_ui PRIVATE phalanx_ui_core benchmark::benchmark phalanx_warnings)
-target_include_directories(bench_ui PRIVATE ${PROJECT_SOURCE_DIR})
-add_test(NAME bench_ui COMMAND bench_ui --benchmark_min_time=0.2 --benchmark_counters_tabular=true)
-set_tests_properties(bench_ui PROPERTIES LABELS benchmark)
+# Not in the sanitizer tree, which does not run them (tests/CMakeLists.txt).
+if(NOT PHALANX_SANITIZE)
+  add_executable(bench_ui bench_ui.cpp)
+  target_link_libraries(bench_ui PRIVATE phalanx_ui_core benchmark::benchmark phalanx_warnings)
+  target_include_directories(bench_ui PRIVATE ${PROJECT_SOURCE_DIR})
+  add_test(NAME bench_ui COMMAND bench_ui --benchmark_min_time=0.2 --benchmark_counters_tabular=true)
+  set_tests_properties(bench_ui PROPERTIES LABELS benchmark)
+endif()
 
 # The scenario tests run a real-time paced hand and a browser: not under the
 # sanitizers (the host preset runs them; ASan's slowdown would only test the pacing).
