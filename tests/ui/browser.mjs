@@ -11,6 +11,8 @@
 //   - the stop button idles every finger;
 //   - a page that goes away: its jogged finger is held, then idle;
 //   - a viewer without the token is read-only;
+//   - a bus that went away is said on a banner, which goes when it is back
+//     (the page's side; the server's is in test_ui_core);
 //   - the overview shows every finger's motor temperatures and its CAN
 //     controller counters (read by SDO at a low rate): numbers, not '-';
 //   - identification of one motor of one finger started from the page:
@@ -227,6 +229,28 @@ try {
   const allIdle = await waitFor(page, () => window.__ui.overview.fingers.every((f) => f.mode === 'idle' && f.drive === 'idle'), null, 3000, 'all idle');
   check(allIdle, 'the stop button idles every finger: ' + (await overviewOf(page)).map((f) => f.name + ' ' + f.mode).join(', '), failures);
   await shot(page, '7_after_stop');
+
+  // ---- the bus going away, as the page shows it ----
+  // The server side (the session notices, says so once, refuses commands,
+  // clears when the bus is back) is UiSession.BusThatGoesAwayIsReportedOnceAndClears:
+  // --bus sim cannot fail from outside the process. Here: the page renders
+  // the live server's overview with the field that test asserts
+  // (bus.error) set as the session sets it, and the next real overview
+  // clears the banner.
+  const banner = await page.evaluate(() => {
+    const o = structuredClone(window.__ui.overview);
+    o.bus.error = 'send: No such device';
+    window.__ui.overview = o;
+    renderOverview();
+    const el = document.getElementById('bus-alert');
+    return { text: el.textContent, shown: !el.classList.contains('hidden') && el.offsetHeight > 0 };
+  });
+  await shot(page, '7b_bus_gone_banner');
+  check(banner.shown && banner.text.startsWith('The bus sim is gone: send: No such device') &&
+        banner.text.includes('commands fail until it is back'), 'a bus that goes away is said on a banner: ' + banner.text, failures);
+  const cleared = await waitFor(page, () => document.getElementById('bus-alert').classList.contains('hidden'), null, 3000,
+                                'banner cleared by the next overview');
+  check(cleared, 'the banner goes once the overview says the bus is there', failures);
 
   // ---- identification of one motor from the page ----
   await page.evaluate(() => window.__ui.showView('identify'));
